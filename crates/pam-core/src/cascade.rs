@@ -1,0 +1,347 @@
+//! Cascade position control with inner pressure loops (seed 000 section
+//! 5.1, Figure 7, eq. 7).
+//!
+//! Three stages: the outer position PID turns the angle error into a
+//! pressure difference `dP`; co-contraction allocation (eq. 7) gives the
+//! references `P_up = P0 - dP`, `P_down = P0 + dP`, clamped to the muscle's
+//! rating; one PI per muscle drives its valve around the closed null
+//! voltage. The paper states the gains in degrees, bar and volts, so the
+//! PIDs run in those units; the stages take and give SI (rad, Pa) and
+//! convert once at their edges.
+
+use crate::error::{non_negative, positive, Error};
+use crate::pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
+use crate::pipeline::{Actuation, Chain, ControlLoop, Measurements, MusclePair, Stage};
+use crate::real::{Real, DEG_PER_RAD, PA_PER_BAR};
+
+/// Outer position loop: set-point angle (rad) in, `dP` (Pa) out. Its PID
+/// works in degrees in, bar out (seed 000 gains).
+#[derive(Copy, Clone, Debug)]
+pub struct PositionStage<T> {
+    pid: Pid<T>,
+}
+
+impl<T: Real> PositionStage<T> {
+    /// The PID, for retuning and bumpless presets.
+    pub fn pid_mut(&mut self) -> &mut Pid<T> {
+        &mut self.pid
+    }
+    /// The PID.
+    pub fn pid(&self) -> &Pid<T> {
+        &self.pid
+    }
+}
+
+impl<T: Real> Stage<T> for PositionStage<T> {
+    type In = T;
+    type Out = T;
+    fn step(&mut self, setpoint: T, meas: &Measurements<T>) -> T {
+        let deg = T::lit(DEG_PER_RAD);
+        self.pid.update(setpoint * deg, meas.angle * deg) * T::lit(PA_PER_BAR)
+    }
+    fn reset(&mut self) {
+        self.pid.reset();
+    }
+}
+
+/// Co-contraction allocation, seed 000 eq. (7): `P_up = P0 - dP`,
+/// `P_down = P0 + dP` (gauge Pa), each clamped to `0..max_pressure`.
+#[derive(Copy, Clone, Debug)]
+pub struct CoContraction<T> {
+    mean: T,
+    max: T,
+}
+
+impl<T: Real> CoContraction<T> {
+    /// Mean pressure `P0` and the rating `max_pressure` (gauge Pa).
+    pub fn new(mean_pressure: T, max_pressure: T) -> Result<Self, Error> {
+        positive("mean_pressure", mean_pressure)?;
+        positive("max_pressure", max_pressure)?;
+        if mean_pressure >= max_pressure {
+            return Err(Error::Inconsistent("mean_pressure"));
+        }
+        Ok(Self {
+            mean: mean_pressure,
+            max: max_pressure,
+        })
+    }
+    /// The references for a pressure difference `dp` (Pa).
+    pub fn allocate(&self, dp: T) -> MusclePair<T> {
+        MusclePair {
+            up: (self.mean - dp).clamp(T::zero(), self.max),
+            down: (self.mean + dp).clamp(T::zero(), self.max),
+        }
+    }
+    /// `P0` (Pa).
+    pub fn mean_pressure(&self) -> T {
+        self.mean
+    }
+}
+
+impl<T: Real> Stage<T> for CoContraction<T> {
+    type In = T;
+    type Out = MusclePair<T>;
+    fn step(&mut self, dp: T, _meas: &Measurements<T>) -> MusclePair<T> {
+        self.allocate(dp)
+    }
+    fn reset(&mut self) {}
+}
+
+/// One PI pressure loop per muscle: reference and measured gauge pressure
+/// (Pa) in, valve voltage out. The PIs work in bar in, volt out (seed 000:
+/// Kp = 4, Ki = 4) around the valve's closed null voltage.
+#[derive(Copy, Clone, Debug)]
+pub struct PressureLoops<T> {
+    up: Pid<T>,
+    down: Pid<T>,
+    null_voltage: T,
+}
+
+impl<T: Real> PressureLoops<T> {
+    /// Both muscles with `config`; `null_voltage` (V) is added to the PI output.
+    pub fn new(config: PidConfig<T>, null_voltage: T) -> Result<Self, Error> {
+        Ok(Self {
+            up: Pid::new(config),
+            down: Pid::new(config),
+            null_voltage: non_negative("null_voltage", null_voltage)?,
+        })
+    }
+    /// The valves' closed voltage (V).
+    pub fn null_voltage(&self) -> T {
+        self.null_voltage
+    }
+}
+
+impl<T: Real> Stage<T> for PressureLoops<T> {
+    type In = MusclePair<T>;
+    type Out = Actuation<T>;
+    fn step(&mut self, reference: MusclePair<T>, meas: &Measurements<T>) -> Actuation<T> {
+        let bar = T::lit(PA_PER_BAR);
+        let up = self.up.update(reference.up / bar, meas.pressure_up / bar);
+        let down = self.down.update(reference.down / bar, meas.pressure_down / bar);
+        Actuation {
+            valve: MusclePair {
+                up: self.null_voltage + up,
+                down: self.null_voltage + down,
+            },
+            pressure_ref: reference,
+        }
+    }
+    fn reset(&mut self) {
+        self.up.reset();
+        self.down.reset();
+    }
+}
+
+/// The three cascade stages in order.
+pub type CascadeStages<T> = Chain<Chain<PositionStage<T>, CoContraction<T>>, PressureLoops<T>>;
+
+/// The cascade position loop of seed 000 Figure 7 behind the safety gate.
+pub type CascadePositionLoop<T> = ControlLoop<T, CascadeStages<T>>;
+
+/// Configuration of [`CascadePositionLoop`]; paper units (deg, bar, V) as
+/// in seed 000 section 5.1.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct CascadeConfig<T> {
+    /// Sample time (s); seed 000 section 7: 2 ms.
+    pub ts: T,
+    /// Position PID gains `(kp bar/deg, ki bar/(deg s), kd bar s/deg)`.
+    pub position_gains: (T, T, T),
+    /// Position PID derivative filter time constant (s).
+    pub position_derivative_filter: T,
+    /// What the position derivative acts on.
+    pub position_derivative_on: DerivativeOn,
+    /// Pressure PI gains `(kp V/bar, ki V/(bar s))`.
+    pub pressure_gains: (T, T),
+    /// Mean co-contraction pressure `P0` (bar, gauge).
+    pub mean_pressure_bar: T,
+    /// Highest pressure reference (bar, gauge): the muscle rating.
+    pub max_pressure_bar: T,
+    /// Valve null (closed) voltage (V); the PI output swings +/- this much.
+    pub null_voltage: T,
+}
+
+impl<T: Real> CascadeConfig<T> {
+    /// Seed 000: Ts = 2 ms; position PID Kp = 0.21, Ki = 1.2, Kd = 0.04
+    /// with the derivative on the error through a 10 ms filter; pressure PI
+    /// Kp = 4, Ki = 4; P0 = 3 bar; references within 0..6 bar (the DMSP
+    /// rating); valves 0..10 V around 5 V. The paper does not say what its
+    /// derivative acts on: on the error it adds a velocity feed-forward on
+    /// the slope-limited set-point, which keeps the overshoot of the Fig. 8
+    /// test below 1 deg (on the measurement: about 2 deg; docs/model.md).
+    pub fn seed000() -> Self {
+        Self {
+            ts: T::lit(0.002),
+            position_gains: (T::lit(0.21), T::lit(1.2), T::lit(0.04)),
+            position_derivative_filter: T::lit(0.01),
+            position_derivative_on: DerivativeOn::Error,
+            pressure_gains: (T::lit(4.0), T::lit(4.0)),
+            mean_pressure_bar: T::lit(3.0),
+            max_pressure_bar: T::lit(6.0),
+            null_voltage: T::lit(5.0),
+        }
+    }
+
+    /// Validates and builds the loop. The position PID's output is limited
+    /// to `+/- P0` so both references stay inside `0..2 P0` (clamping
+    /// anti-windup); the pressure PIs to `+/- null_voltage`.
+    pub fn build(&self) -> Result<CascadePositionLoop<T>, Error> {
+        let (kp, ki, kd) = self.position_gains;
+        let p0 = positive("mean_pressure_bar", self.mean_pressure_bar)?;
+        let p_max = positive("max_pressure_bar", self.max_pressure_bar)?;
+        if p0 >= p_max {
+            return Err(Error::Inconsistent("mean_pressure_bar"));
+        }
+        let position = PidConfig::builder(self.ts)
+            .gains(kp, ki, kd)
+            .derivative_filter(self.position_derivative_filter)
+            .derivative_on(self.position_derivative_on)
+            .limits(-p0, p0)
+            .anti_windup(AntiWindup::Clamping)
+            .build()
+            .map_err(|e| e.renamed(position_name(e.parameter())))?;
+        let (pkp, pki) = self.pressure_gains;
+        let null = positive("null_voltage", self.null_voltage)?;
+        let pressure = PidConfig::builder(self.ts)
+            .gains(pkp, pki, T::zero())
+            .limits(-null, null)
+            .anti_windup(AntiWindup::Clamping)
+            .build()
+            .map_err(|e| e.renamed(pressure_name(e.parameter())))?;
+        let bar = T::lit(PA_PER_BAR);
+        let allocation = CoContraction::new(p0 * bar, p_max * bar)?;
+        let stages = Chain::new(
+            Chain::new(PositionStage { pid: Pid::new(position) }, allocation),
+            PressureLoops::new(pressure, null)?,
+        );
+        let hold = MusclePair { up: null, down: null };
+        let p0_pa = MusclePair { up: p0 * bar, down: p0 * bar };
+        ControlLoop::new(
+            stages,
+            self.ts,
+            Actuation {
+                valve: hold,
+                pressure_ref: p0_pa,
+            },
+        )
+    }
+}
+
+/// The cascade's name for a position-PID parameter.
+fn position_name(pid_name: &'static str) -> &'static str {
+    match pid_name {
+        "kp" => "position_kp",
+        "ki" => "position_ki",
+        "kd" => "position_kd",
+        "derivative_filter" => "position_derivative_filter",
+        other => other,
+    }
+}
+
+/// The cascade's name for a pressure-PI parameter.
+fn pressure_name(pid_name: &'static str) -> &'static str {
+    match pid_name {
+        "kp" => "pressure_kp",
+        "ki" => "pressure_ki",
+        other => other,
+    }
+}
+
+impl<T: Real> ControlLoop<T, CascadeStages<T>> {
+    /// Bumpless start: presets the position PID so that it outputs `dp`
+    /// (Pa) for zero error, e.g. the equilibrium pressure difference of
+    /// the rig at its starting angle.
+    pub fn preset_pressure_difference(&mut self, dp: T) -> Result<(), Error> {
+        self.stages_mut()
+            .first_mut()
+            .first_mut()
+            .pid_mut()
+            .set_output(dp / T::lit(PA_PER_BAR))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::{Fault, Loop};
+
+    fn meas<T: Real>(angle_deg: f64, p_up_bar: f64, p_down_bar: f64) -> Measurements<T> {
+        Measurements {
+            angle: T::lit(angle_deg.to_radians()),
+            pressure_up: T::lit(p_up_bar * 1e5),
+            pressure_down: T::lit(p_down_bar * 1e5),
+            contact_force: T::zero(),
+        }
+    }
+
+    fn first_tick_matches_hand_computation<T: Real>() {
+        let mut l = CascadeConfig::<T>::seed000().build().unwrap();
+        // 1 deg error: dP = 0.21 bar (+ D on error: 0.04 * 1 / (0.01 + 0.002) ... but no kick on the first tick)
+        let a = l.tick(T::lit(31f64.to_radians()), &meas(30.0, 3.0, 3.0));
+        let dp = 0.21;
+        assert!((a.pressure_ref.up - T::lit((3.0 - dp) * 1e5)).abs() < T::lit(1.0));
+        assert!((a.pressure_ref.down - T::lit((3.0 + dp) * 1e5)).abs() < T::lit(1.0));
+        // pressure PI: 4 V/bar * -dp around 5 V
+        assert!((a.valve.up - T::lit(5.0 - 4.0 * dp)).abs() < T::lit(1e-4));
+        assert!((a.valve.down - T::lit(5.0 + 4.0 * dp)).abs() < T::lit(1e-4));
+    }
+
+    #[test]
+    fn first_tick_f64_f32() {
+        first_tick_matches_hand_computation::<f64>();
+        first_tick_matches_hand_computation::<f32>();
+    }
+
+    #[test]
+    fn nan_measurement_holds_the_valves_closed() {
+        let mut l = CascadeConfig::<f32>::seed000().build().unwrap();
+        let mut m = meas::<f32>(30.0, 3.0, 3.0);
+        m.pressure_down = f32::NAN;
+        let a = l.tick(0.5, &m);
+        assert_eq!(a.valve, MusclePair { up: 5.0, down: 5.0 });
+        assert_eq!(l.fault(), Some(Fault::NonFiniteMeasurement));
+        // latched until reset
+        let a = l.tick(0.6, &meas(30.0, 3.0, 3.0));
+        assert_eq!(a.valve.up, 5.0);
+        l.reset();
+        assert_eq!(l.fault(), None);
+        assert_eq!(l.tick(f32::INFINITY, &meas(30.0, 3.0, 3.0)).valve.down, 5.0);
+        assert_eq!(l.fault(), Some(Fault::NonFiniteSetpoint));
+    }
+
+    #[test]
+    fn references_stay_within_the_rating() {
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        for k in 0..500 {
+            let a = l.tick(1.0, &meas(10.0 + k as f64 * 0.01, 2.0, 4.0));
+            assert!((0.0..=6e5).contains(&a.pressure_ref.up));
+            assert!((0.0..=6e5).contains(&a.pressure_ref.down));
+            assert!((0.0..=10.0).contains(&a.valve.up) && (0.0..=10.0).contains(&a.valve.down));
+        }
+    }
+
+    #[test]
+    fn preset_is_bumpless() {
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        l.preset_pressure_difference(0.7e5).unwrap();
+        let a = l.tick(0.5, &meas(0.5f64.to_degrees(), 2.3, 3.7));
+        assert!((a.pressure_ref.up - 2.3e5).abs() < 1e-6);
+        assert!((a.pressure_ref.down - 3.7e5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_gains_are_named() {
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.position_gains.1 = f64::NAN;
+        assert_eq!(c.build().err(), Some(Error::NonFinite("position_ki")));
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.pressure_gains.0 = -4.0;
+        assert_eq!(c.build().err(), Some(Error::Negative("pressure_kp")));
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.ts = 0.0;
+        assert_eq!(c.build().err(), Some(Error::NotPositive("ts")));
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.mean_pressure_bar = 7.0;
+        assert_eq!(c.build().err(), Some(Error::Inconsistent("mean_pressure_bar")));
+    }
+}

@@ -1,0 +1,252 @@
+//! Valve flow and chamber pressure dynamics.
+//!
+//! Mass flow through an orifice follows ISO 6358 (sonic conductance `C`,
+//! critical pressure ratio `b`); the chamber pressure follows the polytropic
+//! energy balance of Richer & Hurmuzlu (2000), as used by seed 003:
+//! `p' = (k R T / V) m' - k (p / V) V'`. All pressures here are absolute (Pa).
+//! Valve numbers are engineering estimates for a Festo MPYE-5-1/8-HF
+//! (docs/model.md says where each comes from).
+
+use crate::error::{in_range, non_negative, positive, Error};
+use crate::real::Real;
+
+/// Pressure ratio above which the subsonic flow law is replaced by a line
+/// through zero flow at ratio 1: the square root has an infinite slope
+/// there, which would make the ODE needlessly stiff.
+pub const LINEARISE_ABOVE_RATIO: f64 = 0.999;
+
+/// ISO 6358 orifice.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Iso6358<T> {
+    conductance: T,
+    critical_ratio: T,
+    reference_density: T,
+    reference_temperature: T,
+}
+
+impl<T: Real> Iso6358<T> {
+    /// An orifice of sonic conductance `conductance` (m^3/(s Pa)) and
+    /// critical pressure ratio `critical_ratio` (0..1), with the ISO 6358
+    /// reference density 1.185 kg/m^3 at 293.15 K.
+    pub fn new(conductance: T, critical_ratio: T) -> Result<Self, Error> {
+        Ok(Self {
+            conductance: positive("conductance", conductance)?,
+            critical_ratio: in_range("critical_ratio", critical_ratio, T::zero(), T::lit(0.99))?,
+            reference_density: T::lit(1.185),
+            reference_temperature: T::lit(293.15),
+        })
+    }
+
+    /// Sonic conductance at full opening (m^3/(s Pa)).
+    pub fn conductance(&self) -> T {
+        self.conductance
+    }
+
+    /// Mass flow (kg/s) from `p_from` to `p_to` (absolute Pa) at upstream
+    /// temperature `temperature` (K), through `opening` (0..1) of the full
+    /// conductance. Choked for `p_to/p_from <= b`:
+    /// `m' = p_from C rho0 sqrt(T0/Tu)`; subsonic above, times
+    /// `sqrt(1 - ((r - b)/(1 - b))^2)`; linear in `1 - r` above
+    /// [`LINEARISE_ABOVE_RATIO`]. Negative when `p_to > p_from`.
+    pub fn mass_flow(&self, p_from: T, p_to: T, temperature: T, opening: T) -> T {
+        if p_to > p_from {
+            return -self.mass_flow(p_to, p_from, temperature, opening);
+        }
+        if p_from <= T::zero() || opening <= T::zero() {
+            return T::zero();
+        }
+        let choked = p_from
+            * self.conductance
+            * opening
+            * self.reference_density
+            * (self.reference_temperature / temperature).sqrt();
+        choked * self.flow_factor(p_to / p_from)
+    }
+
+    /// The subsonic reduction factor at pressure ratio `r` (0..1).
+    fn flow_factor(&self, r: T) -> T {
+        let b = self.critical_ratio;
+        let subsonic = |r: T| {
+            let x = (r - b) / (T::one() - b);
+            (T::one() - x * x).max(T::zero()).sqrt()
+        };
+        let r_lin = T::lit(LINEARISE_ABOVE_RATIO);
+        if r <= b {
+            T::one()
+        } else if r <= r_lin {
+            subsonic(r)
+        } else {
+            subsonic(r_lin) * (T::one() - r) / (T::one() - r_lin)
+        }
+    }
+}
+
+/// A proportional 5/3 spool valve driven by a voltage: `null_voltage` is
+/// closed, above fills the chamber from supply, below exhausts it to
+/// atmosphere; the spool follows its command with a first-order lag.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ValveConfig<T> {
+    /// The orifice at full opening, both directions.
+    pub orifice: Iso6358<T>,
+    /// Spool time constant (s).
+    pub spool_time_constant: T,
+    /// Command voltage of the closed mid position (V).
+    pub null_voltage: T,
+    /// Voltage from null to full opening (V).
+    pub span: T,
+    /// Half-width of the dead band around null (V).
+    pub dead_band: T,
+    /// Leakage conductance at any spool position, as a fraction of the full
+    /// conductance, to supply and to exhaust alike.
+    pub leak_fraction: T,
+}
+
+impl<T: Real> ValveConfig<T> {
+    /// Festo MPYE-5-1/8-HF estimates: C = 2.7e-8 m^3/(s Pa) (consistent with
+    /// its 700 l/min nominal flow), b = 0.3, 0-10 V with 5 V closed, spool
+    /// lag 2.5 ms, dead band 0.05 V, leakage 0.5 % of full flow.
+    pub fn mpye_5_1_8_hf() -> Result<Self, Error> {
+        Self {
+            orifice: Iso6358::new(T::lit(2.7e-8), T::lit(0.3))?,
+            spool_time_constant: T::lit(2.5e-3),
+            null_voltage: T::lit(5.0),
+            span: T::lit(5.0),
+            dead_band: T::lit(0.05),
+            leak_fraction: T::lit(0.005),
+        }
+        .validated()
+    }
+
+    /// Checks every field.
+    pub fn validated(self) -> Result<Self, Error> {
+        positive("spool_time_constant", self.spool_time_constant)?;
+        positive("span", self.span)?;
+        positive("null_voltage", self.null_voltage)?;
+        in_range("dead_band", self.dead_band, T::zero(), self.span * T::lit(0.5))?;
+        in_range("leak_fraction", self.leak_fraction, T::zero(), T::lit(0.1))?;
+        Ok(self)
+    }
+
+    /// The spool position (-1 exhaust .. 0 closed .. 1 fill) a command
+    /// voltage asks for, after the dead band; the command is clamped to the
+    /// valve's 0..2*null range.
+    pub fn spool_command(&self, volts: T) -> T {
+        let u = volts - self.null_voltage;
+        let mag = (u.abs() - self.dead_band).max(T::zero()) / (self.span - self.dead_band);
+        let mag = mag.min(T::one());
+        if u >= T::zero() {
+            mag
+        } else {
+            -mag
+        }
+    }
+
+    /// Spool velocity (1/s) toward the commanded position.
+    pub fn spool_rate(&self, spool: T, volts: T) -> T {
+        (self.spool_command(volts) - spool) / self.spool_time_constant
+    }
+
+    /// Net mass flow (kg/s) into a chamber at absolute pressure `p` with
+    /// the spool at `spool`, fed from `supply` and exhausting to
+    /// `atmosphere` (absolute Pa, air at `temperature` K).
+    pub fn chamber_flow(&self, p: T, spool: T, supply: T, atmosphere: T, temperature: T) -> T {
+        let fill = spool.max(T::zero()) + self.leak_fraction;
+        let exhaust = (-spool).max(T::zero()) + self.leak_fraction;
+        self.orifice.mass_flow(supply, p, temperature, fill)
+            - self.orifice.mass_flow(p, atmosphere, temperature, exhaust)
+    }
+}
+
+/// The air and the pressure levels around the chambers.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Pneumatics<T> {
+    /// Gas constant of air (J/(kg K)).
+    pub gas_constant: T,
+    /// Air temperature (K).
+    pub temperature: T,
+    /// Polytropic exponent (1 isothermal .. 1.4 adiabatic).
+    pub polytropic: T,
+    /// Supply pressure (absolute Pa).
+    pub supply: T,
+    /// Atmospheric pressure (absolute Pa).
+    pub atmosphere: T,
+    /// Dead volume of fittings and tubes per chamber (m^3).
+    pub dead_volume: T,
+}
+
+impl<T: Real> Pneumatics<T> {
+    /// R = 287.05 J/(kg K), T = 293.15 K, k = 1.2 (between the isothermal
+    /// and adiabatic limits, SPEC §3), 7 bar absolute supply, 1.013 bar
+    /// atmosphere, 10 cm^3 dead volume.
+    pub fn standard() -> Self {
+        Self {
+            gas_constant: T::lit(287.05),
+            temperature: T::lit(293.15),
+            polytropic: T::lit(1.2),
+            supply: T::lit(7.0e5),
+            atmosphere: T::lit(1.013e5),
+            dead_volume: T::lit(10e-6),
+        }
+    }
+
+    /// Checks every field.
+    pub fn validated(self) -> Result<Self, Error> {
+        positive("gas_constant", self.gas_constant)?;
+        positive("temperature", self.temperature)?;
+        in_range("polytropic", self.polytropic, T::one(), T::lit(1.4))?;
+        positive("atmosphere", self.atmosphere)?;
+        positive("supply", self.supply)?;
+        if self.supply <= self.atmosphere {
+            return Err(Error::Inconsistent("supply"));
+        }
+        non_negative("dead_volume", self.dead_volume)?;
+        Ok(self)
+    }
+
+    /// Chamber pressure rate (Pa/s) for absolute pressure `p`, volume `v`
+    /// (m^3, muscle plus dead volume), volume rate `v_rate` (m^3/s) and net
+    /// mass inflow `mdot` (kg/s): `p' = (k R T / V) m' - k (p / V) V'`.
+    pub fn pressure_rate(&self, p: T, v: T, v_rate: T, mdot: T) -> T {
+        let k = self.polytropic;
+        k * (self.gas_constant * self.temperature * mdot - p * v_rate) / v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn choked_and_subsonic_limits() {
+        let o = Iso6358::<f64>::new(2.7e-8, 0.3).unwrap();
+        let choked = o.mass_flow(7e5, 1e5, 293.15, 1.0);
+        assert!((choked - 7e5 * 2.7e-8 * 1.185).abs() < 1e-12);
+        assert_eq!(o.mass_flow(5e5, 5e5, 293.15, 1.0), 0.0);
+        assert!(o.mass_flow(1e5, 7e5, 293.15, 1.0) < 0.0);
+        // nominal flow check: 6 bar gauge in, 1 bar drop: about 700 l/min ANR
+        let q_anr = o.mass_flow(7e5, 6e5, 293.15, 1.0) / 1.185 * 60_000.0;
+        assert!((q_anr - 700.0).abs() < 40.0, "{q_anr}");
+    }
+
+    #[test]
+    fn valve_null_and_dead_band() {
+        let v = ValveConfig::<f64>::mpye_5_1_8_hf().unwrap();
+        assert_eq!(v.spool_command(5.0), 0.0);
+        assert_eq!(v.spool_command(5.04), 0.0);
+        assert_eq!(v.spool_command(10.0), 1.0);
+        assert_eq!(v.spool_command(0.0), -1.0);
+        assert_eq!(v.spool_command(20.0), 1.0);
+    }
+
+    proptest! {
+        #[test]
+        fn flow_is_continuous_and_monotone(r1 in 0.0f64..1.0, dr in 0.0f64..0.01) {
+            let o = Iso6358::<f64>::new(2.7e-8, 0.3).unwrap();
+            let r2 = (r1 + dr).min(1.0);
+            let m1 = o.mass_flow(6e5, r1 * 6e5, 293.15, 1.0);
+            let m2 = o.mass_flow(6e5, r2 * 6e5, 293.15, 1.0);
+            prop_assert!(m2 <= m1 + 1e-15);
+        }
+    }
+}

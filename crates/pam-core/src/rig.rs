@@ -1,0 +1,647 @@
+//! The 1-DoF antagonistic muscle rig of seed 000 (section 2, eq. 8-12, 15).
+//!
+//! The arm turns about a horizontal pivot; `theta` is its angle from the
+//! upward vertical (rad), increasing downward toward the lower stop. The
+//! "up" muscle pulls `theta` down (lifts the arm), the "down" muscle pulls
+//! it up. Torques are positive in the `theta` direction unless said
+//! otherwise. Arm-frame coordinates: `x` along the arm from the pivot, `y`
+//! perpendicular, positive "above" the arm when it is horizontal.
+//!
+//! State `[theta (rad), omega (rad/s), p_up, p_down (absolute Pa),
+//! spool_up, spool_down (-1..1)]`; input: the two valve voltages.
+
+use crate::error::{finite, in_range, non_negative, positive, Error};
+use crate::integrate::Plant;
+use crate::muscle::{Dmsp20, MuscleModel};
+use crate::pipeline::{Measurements, MusclePair};
+use crate::pneumatics::{Pneumatics, ValveConfig};
+use crate::real::Real;
+use nalgebra::SVector;
+
+/// Rig state: angle, velocity, two absolute pressures, two spool positions.
+pub type RigState<T> = SVector<T, 6>;
+
+/// How muscle contraction and torque depend on the joint angle.
+pub trait JointGeometry<T: Real> {
+    /// Contractions `(q_up, q_down)` at `angle` (rad).
+    fn contractions(&self, angle: T) -> MusclePair<T>;
+    /// Contraction rates (1/s) at `angle` moving at `velocity` (rad/s).
+    fn contraction_rates(&self, angle: T, velocity: T) -> MusclePair<T>;
+    /// Net muscle torque (N*m) that lifts the arm (acts toward smaller
+    /// `theta`) for muscle forces `force` (N).
+    fn lifting_torque(&self, angle: T, force: MusclePair<T>) -> T;
+}
+
+/// Pulley form of the lever (seed 003; SPEC §3): each muscle pulls a
+/// cable on a pulley of radius `r`, so `q_up = q0 - r (theta - theta_c)/L0`,
+/// `q_down = q0 + r (theta - theta_c)/L0` and `tau = r (F_up - F_down)`.
+/// Chosen over seed 000's `L(alpha, beta)` formula, which its Figure 2 does
+/// not pin down (docs/model.md).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct PulleyGeometry<T> {
+    lever_radius: T,
+    rest_length: T,
+    neutral_angle: T,
+    neutral_contraction: T,
+}
+
+impl<T: Real> PulleyGeometry<T> {
+    /// Lever radius `r` (m), muscle rest length `L0` (m), the angle
+    /// `theta_c` (rad) where both muscles have contraction `q0`.
+    pub fn new(
+        lever_radius: T,
+        rest_length: T,
+        neutral_angle: T,
+        neutral_contraction: T,
+    ) -> Result<Self, Error> {
+        Ok(Self {
+            lever_radius: positive("lever_radius", lever_radius)?,
+            rest_length: positive("rest_length", rest_length)?,
+            neutral_angle: finite("neutral_angle", neutral_angle)?,
+            neutral_contraction: in_range("neutral_contraction", neutral_contraction, T::zero(), T::lit(0.25))?,
+        })
+    }
+
+    /// Seed 000: r = 32 mm, L0 = 200 mm; both muscles at q0 = 0.10 at
+    /// theta_c = 35 deg, so q stays inside 0.016..0.184 over 5..65 deg.
+    pub fn seed000() -> Result<Self, Error> {
+        Self::new(
+            T::lit(0.032),
+            T::lit(0.200),
+            T::lit(35f64.to_radians()),
+            T::lit(0.10),
+        )
+    }
+
+    /// Lever radius (m).
+    pub fn lever_radius(&self) -> T {
+        self.lever_radius
+    }
+}
+
+impl<T: Real> JointGeometry<T> for PulleyGeometry<T> {
+    fn contractions(&self, angle: T) -> MusclePair<T> {
+        let dq = self.lever_radius * (angle - self.neutral_angle) / self.rest_length;
+        MusclePair {
+            up: self.neutral_contraction - dq,
+            down: self.neutral_contraction + dq,
+        }
+    }
+    fn contraction_rates(&self, _angle: T, velocity: T) -> MusclePair<T> {
+        let rate = self.lever_radius * velocity / self.rest_length;
+        MusclePair { up: -rate, down: rate }
+    }
+    fn lifting_torque(&self, _angle: T, force: MusclePair<T>) -> T {
+        self.lever_radius * (force.up - force.down)
+    }
+}
+
+/// Which way gravity acts on the arm.
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum Plane {
+    /// The arm moves in a vertical plane: gravity loads it (seed 000 default).
+    Vertical,
+    /// The rig is turned so the arm moves in a horizontal plane (no gravity torque).
+    Horizontal,
+}
+
+/// Arm and tip-mass parameters (seed 000 section 2; eq. 10-11, 15).
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct ArmConfig<T> {
+    /// Arm mass (kg).
+    pub arm_mass: T,
+    /// Arm centre of mass `(x, y)` in the arm frame (m).
+    pub arm_cog: [T; 2],
+    /// Arm length `l` for eq. (10) (m).
+    pub arm_length: T,
+    /// Arm width `a` for eq. (10) (m).
+    pub arm_width: T,
+    /// Tip mass (kg), a point mass.
+    pub tip_mass: T,
+    /// Tip mass position `(x, y)` in the arm frame (m).
+    pub tip_position: [T; 2],
+    /// Plane of motion.
+    pub plane: Plane,
+    /// Gravitational acceleration (m/s^2).
+    pub gravity: T,
+    /// Viscous friction at the pivot (N*m*s/rad).
+    pub friction: T,
+}
+
+impl<T: Real> ArmConfig<T> {
+    /// Seed 000: 0.987 kg arm with its centre of mass 205 mm along and
+    /// 17.6 mm above the axis; tip mass at 367 mm along and 24 mm below;
+    /// arm length 0.45 m and width 0.04 m (not given in the paper; chosen);
+    /// vertical plane; 0.5 N*m*s/rad pivot friction (chosen, docs/model.md).
+    pub fn seed000(tip_mass: T) -> Self {
+        Self {
+            arm_mass: T::lit(0.987),
+            arm_cog: [T::lit(0.205), T::lit(0.0176)],
+            arm_length: T::lit(0.45),
+            arm_width: T::lit(0.04),
+            tip_mass,
+            tip_position: [T::lit(0.367), T::lit(-0.024)],
+            plane: Plane::Vertical,
+            gravity: T::lit(9.81),
+            friction: T::lit(0.5),
+        }
+    }
+
+    /// Checks every field.
+    pub fn validated(self) -> Result<Self, Error> {
+        positive("arm_mass", self.arm_mass)?;
+        finite("arm_cog", self.arm_cog[0])?;
+        finite("arm_cog", self.arm_cog[1])?;
+        positive("arm_length", self.arm_length)?;
+        positive("arm_width", self.arm_width)?;
+        non_negative("tip_mass", self.tip_mass)?;
+        finite("tip_position", self.tip_position[0])?;
+        finite("tip_position", self.tip_position[1])?;
+        non_negative("gravity", self.gravity)?;
+        non_negative("friction", self.friction)?;
+        Ok(self)
+    }
+
+    /// Inertia about the pivot (kg m^2): eq. (10) for the arm about its
+    /// centre of mass, `m (l^2 + a^2)/12`, moved to the pivot by Steiner's
+    /// theorem, eq. (11) corrected to `I_o = I_z + m d^2`, plus the tip as a
+    /// point mass.
+    pub fn inertia(&self) -> T {
+        let [xa, ya] = self.arm_cog;
+        let [xt, yt] = self.tip_position;
+        let l = self.arm_length;
+        let a = self.arm_width;
+        self.arm_mass * (l * l + a * a) / T::lit(12.0)
+            + self.arm_mass * (xa * xa + ya * ya)
+            + self.tip_mass * (xt * xt + yt * yt)
+    }
+
+    fn effective_gravity(&self) -> T {
+        match self.plane {
+            Plane::Vertical => self.gravity,
+            Plane::Horizontal => T::zero(),
+        }
+    }
+
+    /// Static gravity torque in the `theta` direction (N*m), seed 000
+    /// eq. (15): `S = g [m L sin(theta - beta) + m_p L_p sin(theta - beta_p)]`
+    /// with `L sin(theta - beta) = x sin(theta) - y cos(theta)`. The muscles
+    /// must supply this much lifting torque to hold the arm still.
+    pub fn gravity_torque(&self, angle: T) -> T {
+        let (s, c) = (angle.sin(), angle.cos());
+        let [xa, ya] = self.arm_cog;
+        let [xt, yt] = self.tip_position;
+        self.effective_gravity()
+            * (self.arm_mass * (xa * s - ya * c) + self.tip_mass * (xt * s - yt * c))
+    }
+
+    /// Potential energy (J) relative to the pivot height: the negative
+    /// integral of [`ArmConfig::gravity_torque`].
+    pub fn potential_energy(&self, angle: T) -> T {
+        let (s, c) = (angle.sin(), angle.cos());
+        let [xa, ya] = self.arm_cog;
+        let [xt, yt] = self.tip_position;
+        self.effective_gravity()
+            * (self.arm_mass * (xa * c + ya * s) + self.tip_mass * (xt * c + yt * s))
+    }
+}
+
+/// Upper and lower limit stops: stiff one-sided spring-dampers. The lower
+/// stop carries the load cell.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct StopConfig<T> {
+    /// Angle of the upper stop (rad).
+    pub upper: T,
+    /// Angle of the lower stop (rad).
+    pub lower: T,
+    /// Contact stiffness (N*m/rad).
+    pub stiffness: T,
+    /// Contact damping (N*m*s/rad).
+    pub damping: T,
+    /// Distance from the pivot to where the lower stop touches the arm (m);
+    /// the load cell reads the stop torque divided by it.
+    pub contact_radius: T,
+}
+
+impl<T: Real> StopConfig<T> {
+    /// Stops at 5 deg and 65 deg (a 60 deg range, seed 000 section 2),
+    /// 5e4 N*m/rad and 150 N*m*s/rad (stiff and well damped for the seed
+    /// 000 inertias), contact at the tip, 0.367 m.
+    pub fn seed000() -> Self {
+        Self {
+            upper: T::lit(5f64.to_radians()),
+            lower: T::lit(65f64.to_radians()),
+            stiffness: T::lit(5.0e4),
+            damping: T::lit(150.0),
+            contact_radius: T::lit(0.367),
+        }
+    }
+
+    /// Checks every field.
+    pub fn validated(self) -> Result<Self, Error> {
+        let full_turn = T::two_pi();
+        in_range("upper_stop", self.upper, -full_turn, full_turn)?;
+        in_range("lower_stop", self.lower, -full_turn, full_turn)?;
+        if self.upper >= self.lower {
+            return Err(Error::Inconsistent("upper_stop"));
+        }
+        positive("stop_stiffness", self.stiffness)?;
+        non_negative("stop_damping", self.damping)?;
+        positive("contact_radius", self.contact_radius)?;
+        Ok(self)
+    }
+
+    /// Push of the lower stop on the arm (N*m, >= 0, against `theta`).
+    fn lower_push(&self, angle: T, velocity: T) -> T {
+        let depth = angle - self.lower;
+        if depth > T::zero() {
+            (self.stiffness * depth + self.damping * velocity).max(T::zero())
+        } else {
+            T::zero()
+        }
+    }
+
+    /// Push of the upper stop on the arm (N*m, >= 0, along `theta`).
+    fn upper_push(&self, angle: T, velocity: T) -> T {
+        let depth = self.upper - angle;
+        if depth > T::zero() {
+            (self.stiffness * depth - self.damping * velocity).max(T::zero())
+        } else {
+            T::zero()
+        }
+    }
+
+    /// Net stop torque in the `theta` direction (N*m).
+    pub fn torque(&self, angle: T, velocity: T) -> T {
+        self.upper_push(angle, velocity) - self.lower_push(angle, velocity)
+    }
+
+    /// Load cell reading at the lower stop (N, >= 0).
+    pub fn contact_force(&self, angle: T, velocity: T) -> T {
+        self.lower_push(angle, velocity) / self.contact_radius
+    }
+}
+
+/// Everything that defines a rig.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct RigConfig<T, M, G> {
+    /// Arm and tip mass.
+    pub arm: ArmConfig<T>,
+    /// Limit stops.
+    pub stops: StopConfig<T>,
+    /// Muscle model, the same for both muscles.
+    pub muscle: M,
+    /// Lever geometry.
+    pub geometry: G,
+    /// Air and pressure levels.
+    pub pneumatics: Pneumatics<T>,
+    /// One valve per muscle, both alike.
+    pub valve: ValveConfig<T>,
+}
+
+/// The seed 000 rig type: DMSP-20 muscles on the pulley geometry.
+pub type Seed000Rig<T> = Rig<T, Dmsp20<T>, PulleyGeometry<T>>;
+
+impl<T: Real> RigConfig<T, Dmsp20<T>, PulleyGeometry<T>> {
+    /// The seed 000 rig with `tip_mass` (kg) at the tip and defaults
+    /// everywhere else (docs/model.md lists them with their sources).
+    pub fn seed000(tip_mass: T) -> Result<Self, Error> {
+        Ok(Self {
+            arm: ArmConfig::seed000(tip_mass),
+            stops: StopConfig::seed000(),
+            muscle: Dmsp20::new(T::lit(0.200))?,
+            geometry: PulleyGeometry::seed000()?,
+            pneumatics: Pneumatics::standard(),
+            valve: ValveConfig::mpye_5_1_8_hf()?,
+        })
+    }
+}
+
+/// A validated rig: a continuous [`Plant`] with six states.
+#[derive(Copy, Clone, Debug)]
+pub struct Rig<T, M, G> {
+    config: RigConfig<T, M, G>,
+    inertia: T,
+}
+
+impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Rig<T, M, G> {
+    /// Validates `config`.
+    pub fn new(config: RigConfig<T, M, G>) -> Result<Self, Error> {
+        let arm = config.arm.validated()?;
+        config.stops.validated()?;
+        config.pneumatics.validated()?;
+        config.valve.validated()?;
+        Ok(Self {
+            inertia: arm.inertia(),
+            config,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &RigConfig<T, M, G> {
+        &self.config
+    }
+
+    /// Inertia about the pivot (kg m^2).
+    pub fn inertia(&self) -> T {
+        self.inertia
+    }
+
+    /// Muscle forces (N) in `state`.
+    pub fn muscle_forces(&self, state: &RigState<T>) -> MusclePair<T> {
+        let c = &self.config;
+        let q = c.geometry.contractions(state[0]);
+        let atm = c.pneumatics.atmosphere;
+        MusclePair {
+            up: c.muscle.force(state[2] - atm, q.up),
+            down: c.muscle.force(state[3] - atm, q.down),
+        }
+    }
+
+    /// Noise-free sensor values in `state` (gauge pressures).
+    pub fn true_measurements(&self, state: &RigState<T>) -> Measurements<T> {
+        let atm = self.config.pneumatics.atmosphere;
+        Measurements {
+            angle: state[0],
+            pressure_up: state[2] - atm,
+            pressure_down: state[3] - atm,
+            contact_force: self.config.stops.contact_force(state[0], state[1]),
+        }
+    }
+
+    /// Kinetic plus potential energy of the arm (J).
+    pub fn mechanical_energy(&self, state: &RigState<T>) -> T {
+        T::lit(0.5) * self.inertia * state[1] * state[1]
+            + self.config.arm.potential_energy(state[0])
+    }
+
+    /// The state at rest at `angle` (rad) with the muscles at `mean_pressure
+    /// -/+ dP` gauge (eq. 7) and `dP` chosen so that muscle torque balances
+    /// gravity (found by bisection on `[-mean, mean]`). Also returns `dP`
+    /// (Pa). Errors if no such `dP` exists.
+    pub fn equilibrium(&self, angle: T, mean_pressure: T) -> Result<(RigState<T>, T), Error> {
+        let c = &self.config;
+        in_range("initial_angle", angle, c.stops.upper, c.stops.lower)?;
+        positive("mean_pressure", mean_pressure)?;
+        let q = c.geometry.contractions(angle);
+        let need = c.arm.gravity_torque(angle);
+        // Lifting torque minus need, decreasing in dP.
+        let excess = |dp: T| {
+            let f = MusclePair {
+                up: c.muscle.force(mean_pressure - dp, q.up),
+                down: c.muscle.force(mean_pressure + dp, q.down),
+            };
+            c.geometry.lifting_torque(angle, f) - need
+        };
+        let (mut lo, mut hi) = (-mean_pressure, mean_pressure);
+        if excess(lo) < T::zero() || excess(hi) > T::zero() {
+            return Err(Error::OutOfRange("initial_angle"));
+        }
+        for _ in 0..80 {
+            let mid = (lo + hi) * T::lit(0.5);
+            if excess(mid) > T::zero() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let dp = (lo + hi) * T::lit(0.5);
+        let atm = c.pneumatics.atmosphere;
+        let state = RigState::from([
+            angle,
+            T::zero(),
+            mean_pressure - dp + atm,
+            mean_pressure + dp + atm,
+            T::zero(),
+            T::zero(),
+        ]);
+        Ok((state, dp))
+    }
+}
+
+impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Plant<T, 6> for Rig<T, M, G> {
+    type Input = MusclePair<T>;
+
+    /// Seed 000 eq. (8)-(9) with the muscle torque of the geometry, pivot
+    /// friction and the stops: `I theta'' = S(theta) - tau_muscles - b omega
+    /// + tau_stops`; chamber pressures by the polytropic balance with the
+    /// muscle volume moving with contraction; spools by their lag.
+    fn derivatives(&self, x: &RigState<T>, valve_volts: &MusclePair<T>) -> RigState<T> {
+        let c = &self.config;
+        let (angle, velocity) = (x[0], x[1]);
+        let q = c.geometry.contractions(angle);
+        let q_rate = c.geometry.contraction_rates(angle, velocity);
+        let forces = self.muscle_forces(x);
+        let accel = (c.arm.gravity_torque(angle) - c.geometry.lifting_torque(angle, forces)
+            - c.arm.friction * velocity
+            + c.stops.torque(angle, velocity))
+            / self.inertia;
+        let pn = &c.pneumatics;
+        let chamber = |p: T, spool: T, q: T, q_rate: T| {
+            let volume = c.muscle.volume(q) + pn.dead_volume;
+            let volume_rate = c.muscle.volume_slope(q) * q_rate;
+            let mdot = c
+                .valve
+                .chamber_flow(p, spool, pn.supply, pn.atmosphere, pn.temperature);
+            pn.pressure_rate(p, volume, volume_rate, mdot)
+        };
+        RigState::from([
+            velocity,
+            accel,
+            chamber(x[2], x[4], q.up, q_rate.up),
+            chamber(x[3], x[5], q.down, q_rate.down),
+            c.valve.spool_rate(x[4], valve_volts.up),
+            c.valve.spool_rate(x[5], valve_volts.down),
+        ])
+    }
+}
+
+/// Encoder and pressure-sensor configuration.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct SensorConfig<T> {
+    /// Encoder resolution (pulses per turn); seed 000's FAGOR S-D90 has 180 000.
+    pub encoder_pulses_per_turn: u32,
+    /// Standard deviation of the pressure sensors' white noise (Pa).
+    pub pressure_noise: T,
+    /// Seed of the noise generator (runs are bit-reproducible).
+    pub seed: u64,
+}
+
+impl<T: Real> SensorConfig<T> {
+    /// 180 000 pulses/turn, 2 mbar (200 Pa) pressure noise, seed 1.
+    pub fn seed000() -> Self {
+        Self {
+            encoder_pulses_per_turn: 180_000,
+            pressure_noise: T::lit(200.0),
+            seed: 1,
+        }
+    }
+}
+
+/// Turns the true state into what the controller reads: quantised angle,
+/// noisy pressures, the load cell.
+#[derive(Copy, Clone, Debug)]
+pub struct Sensors<T> {
+    config: SensorConfig<T>,
+    resolution: T,
+    rng: u64,
+}
+
+impl<T: Real> Sensors<T> {
+    /// Validates `config`.
+    pub fn new(config: SensorConfig<T>) -> Result<Self, Error> {
+        if config.encoder_pulses_per_turn == 0 {
+            return Err(Error::NotPositive("encoder_pulses_per_turn"));
+        }
+        non_negative("pressure_noise", config.pressure_noise)?;
+        Ok(Self {
+            resolution: T::two_pi() / T::lit(config.encoder_pulses_per_turn as f64),
+            rng: config.seed,
+            config,
+        })
+    }
+
+    /// Restarts the noise sequence.
+    pub fn reset(&mut self) {
+        self.rng = self.config.seed;
+    }
+
+    /// Angle resolution of the encoder (rad per count).
+    pub fn resolution(&self) -> T {
+        self.resolution
+    }
+
+    /// Quantises `angle` to whole encoder counts.
+    pub fn quantise(&self, angle: T) -> T {
+        (angle / self.resolution).round() * self.resolution
+    }
+
+    /// splitmix64: a tiny, well-mixed generator that never sticks at zero.
+    fn next_uniform(&mut self) -> f64 {
+        self.rng = self.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.rng;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        // (0, 1]: never zero, so the logarithm below is finite.
+        ((z >> 11) as f64 + 1.0) / (1u64 << 53) as f64
+    }
+
+    /// Standard normal sample (Box-Muller).
+    fn next_normal(&mut self) -> T {
+        let u1 = T::lit(self.next_uniform());
+        let u2 = T::lit(self.next_uniform());
+        (T::lit(-2.0) * u1.ln()).sqrt() * (T::two_pi() * u2).cos()
+    }
+
+    /// A reading of `truth`.
+    pub fn read(&mut self, truth: &Measurements<T>) -> Measurements<T> {
+        let noise = self.config.pressure_noise;
+        let (n_up, n_down) = if noise > T::zero() {
+            (self.next_normal() * noise, self.next_normal() * noise)
+        } else {
+            (T::zero(), T::zero())
+        };
+        Measurements {
+            angle: self.quantise(truth.angle),
+            pressure_up: truth.pressure_up + n_up,
+            pressure_down: truth.pressure_down + n_down,
+            contact_force: truth.contact_force,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::rk4_step;
+    use proptest::prelude::*;
+
+    /// The arm alone, for energy checks.
+    struct FreeArm(ArmConfig<f64>);
+    impl Plant<f64, 2> for FreeArm {
+        type Input = ();
+        fn derivatives(&self, x: &SVector<f64, 2>, _: &()) -> SVector<f64, 2> {
+            SVector::<f64, 2>::new(x[1], self.0.gravity_torque(x[0]) / self.0.inertia())
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn passive_frictionless_arm_conserves_energy(theta0 in -3.0f64..3.0, omega0 in -3.0f64..3.0, tip in 0.0f64..8.0) {
+            let mut arm = ArmConfig::seed000(tip);
+            arm.friction = 0.0;
+            let plant = FreeArm(arm);
+            let energy = |x: &SVector<f64, 2>| 0.5 * arm.inertia() * x[1] * x[1] + arm.potential_energy(x[0]);
+            let mut x = SVector::<f64, 2>::new(theta0, omega0);
+            let e0 = energy(&x);
+            for _ in 0..20_000 {
+                x = rk4_step(&plant, &x, &(), 1e-4);
+            }
+            prop_assert!((energy(&x) - e0).abs() < 1e-7 * (1.0 + e0.abs()));
+        }
+
+        #[test]
+        fn equilibrium_balances_gravity(angle_deg in 10.0f64..60.0, tip in 0.0f64..6.0) {
+            let rig = Seed000Rig::new(RigConfig::seed000(tip).unwrap()).unwrap();
+            let (x, _) = rig.equilibrium(angle_deg.to_radians(), 3e5).unwrap();
+            let mut closed = rig.config;
+            closed.valve.leak_fraction = 0.0;
+            let rig = Seed000Rig::new(closed).unwrap();
+            let dx = rig.derivatives(&x, &MusclePair { up: 5.0, down: 5.0 });
+            prop_assert!(dx[1].abs() < 1e-6, "accel {}", dx[1]);
+            prop_assert!(dx[2].abs() < 1e-6 && dx[3].abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn gravity_torque_is_minus_potential_gradient() {
+        let arm = ArmConfig::seed000(3.0);
+        for k in 0..20 {
+            let a = -1.0 + 0.2 * k as f64;
+            let h = 1e-6;
+            let grad = (arm.potential_energy(a + h) - arm.potential_energy(a - h)) / (2.0 * h);
+            assert!((arm.gravity_torque(a) + grad).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn contractions_stay_in_the_fitted_range() {
+        let g = PulleyGeometry::<f64>::seed000().unwrap();
+        for deg in 5..=65 {
+            let q = g.contractions((deg as f64).to_radians());
+            assert!((0.0..=0.2).contains(&q.up) && (0.0..=0.2).contains(&q.down));
+        }
+    }
+
+    #[test]
+    fn lower_stop_reports_contact_force() {
+        let s = StopConfig::<f64>::seed000();
+        assert_eq!(s.contact_force(s.lower - 0.01, 0.0), 0.0);
+        let f = s.contact_force(s.lower + 1e-4, 0.0);
+        assert!((f - 5e4 * 1e-4 / 0.367).abs() < 1e-9);
+        assert!(s.torque(s.lower + 1e-4, 0.0) < 0.0);
+        assert!(s.torque(s.upper - 1e-4, 0.0) > 0.0);
+    }
+
+    #[test]
+    fn encoder_quantises_to_counts() {
+        let s = Sensors::<f64>::new(SensorConfig::seed000()).unwrap();
+        let step = core::f64::consts::TAU / 180_000.0;
+        assert!((s.quantise(0.4 * step) - 0.0).abs() < 1e-15);
+        assert!((s.quantise(10.6 * step) - 11.0 * step).abs() < 1e-15);
+    }
+
+    #[test]
+    fn bad_rig_parameters_are_named() {
+        let mut c = RigConfig::<f64, _, _>::seed000(3.0).unwrap();
+        c.arm.tip_mass = -1.0;
+        assert_eq!(Seed000Rig::new(c).err(), Some(Error::Negative("tip_mass")));
+        let mut c = RigConfig::<f64, _, _>::seed000(3.0).unwrap();
+        c.arm.arm_mass = f64::NAN;
+        assert_eq!(Seed000Rig::new(c).err(), Some(Error::NonFinite("arm_mass")));
+        let mut c = RigConfig::<f32, _, _>::seed000(3.0).unwrap();
+        c.stops.lower = 0.0;
+        assert_eq!(Seed000Rig::new(c).err(), Some(Error::Inconsistent("upper_stop")));
+    }
+}

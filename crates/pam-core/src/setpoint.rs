@@ -1,0 +1,155 @@
+//! Set-point generator: a sequence of step targets followed through a slope
+//! limit, so one block gives steps (infinite slope), ramps and sequences.
+//!
+//! At tick `k` (time `t_k = k Ts`) the target is the last entry whose time
+//! is `<= t_k` (the initial value before the first), and the output moves
+//! toward it by at most `slope Ts`:
+//! `r_k = r_{k-1} + clamp(target(t_k) - r_{k-1}, -slope Ts, slope Ts)`,
+//! with `r_{-1}` the initial value. Seed 000 Fig. 8 is one target 10 deg
+//! away at a slope of 20 deg/s. Units are the caller's (the simulator uses
+//! rad and rad/s).
+
+use crate::error::{finite, non_negative, positive, Error};
+use crate::real::Real;
+
+/// A slope-limited sequence of up to `N` step targets.
+#[derive(Copy, Clone, Debug)]
+pub struct Setpoint<T, const N: usize> {
+    initial: T,
+    slope: T,
+    ts: T,
+    times: [T; N],
+    targets: [T; N],
+    len: usize,
+    // state
+    value: T,
+    tick: u64,
+    next: usize,
+}
+
+impl<T: Real, const N: usize> Setpoint<T, N> {
+    /// A constant set-point `initial`, sampled every `ts` seconds, with no
+    /// slope limit until [`Setpoint::with_slope`].
+    pub fn new(initial: T, ts: T) -> Result<Self, Error> {
+        Ok(Self {
+            initial: finite("initial", initial)?,
+            slope: T::lit(f64::INFINITY),
+            ts: positive("ts", ts)?,
+            times: [T::zero(); N],
+            targets: [T::zero(); N],
+            len: 0,
+            value: initial,
+            tick: 0,
+            next: 0,
+        })
+    }
+
+    /// Limits the slope (units per second, > 0; infinity means pure steps).
+    pub fn with_slope(mut self, slope: T) -> Result<Self, Error> {
+        if slope.is_nan() {
+            return Err(Error::NonFinite("slope"));
+        }
+        if slope <= T::zero() {
+            return Err(Error::NotPositive("slope"));
+        }
+        self.slope = slope;
+        Ok(self)
+    }
+
+    /// Appends a target taking effect at `time` (s). Times must not decrease.
+    pub fn then_at(mut self, time: T, target: T) -> Result<Self, Error> {
+        non_negative("time", time)?;
+        finite("target", target)?;
+        if let Some(i) = self.len.checked_sub(1) {
+            if self.times.get(i).is_some_and(|&last| time < last) {
+                return Err(Error::Inconsistent("time"));
+            }
+        }
+        match (self.times.get_mut(self.len), self.targets.get_mut(self.len)) {
+            (Some(t), Some(v)) => {
+                *t = time;
+                *v = target;
+                self.len += 1;
+                Ok(self)
+            }
+            _ => Err(Error::CapacityExceeded("targets")),
+        }
+    }
+
+    /// The next sample.
+    pub fn next_value(&mut self) -> T {
+        let t = T::lit(self.tick as f64) * self.ts;
+        while self.next < self.len && self.times.get(self.next).is_some_and(|&ti| ti <= t) {
+            self.next += 1;
+        }
+        let target = match self.next.checked_sub(1) {
+            Some(i) => self.targets.get(i).copied().unwrap_or(self.initial),
+            None => self.initial,
+        };
+        let max_move = self.slope * self.ts;
+        self.value += (target - self.value).clamp(-max_move, max_move);
+        self.tick += 1;
+        self.value
+    }
+
+    /// Back to the initial value at time zero.
+    pub fn reset(&mut self) {
+        self.value = self.initial;
+        self.tick = 0;
+        self.next = 0;
+    }
+
+    /// The sample time (s).
+    pub fn ts(&self) -> T {
+        self.ts
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramp_then_hold() {
+        let mut s: Setpoint<f64, 4> = Setpoint::new(30.0, 0.01)
+            .unwrap()
+            .with_slope(20.0)
+            .unwrap()
+            .then_at(0.1, 40.0)
+            .unwrap();
+        let v: Vec<f64> = (0..200).map(|_| s.next_value()).collect();
+        assert_eq!(v[9], 30.0);
+        assert!((v[10] - 30.2).abs() < 1e-12);
+        assert!((v[59] - 40.0).abs() < 1e-9);
+        assert_eq!(v[199], 40.0);
+        s.reset();
+        assert_eq!(s.next_value(), 30.0);
+    }
+
+    #[test]
+    fn pure_steps_and_sequence_f32() {
+        let mut s: Setpoint<f32, 2> = Setpoint::new(0.0, 0.5)
+            .unwrap()
+            .then_at(1.0, 2.0)
+            .unwrap()
+            .then_at(1.5, -1.0)
+            .unwrap();
+        let v: Vec<f32> = (0..5).map(|_| s.next_value()).collect();
+        assert_eq!(v, vec![0.0, 0.0, 2.0, -1.0, -1.0]);
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let s: Setpoint<f64, 1> = Setpoint::new(0.0, 0.01).unwrap();
+        assert_eq!(s.with_slope(0.0).err(), Some(Error::NotPositive("slope")));
+        assert_eq!(s.then_at(f64::NAN, 1.0).err(), Some(Error::NonFinite("time")));
+        let one = s.then_at(1.0, 1.0).unwrap();
+        assert_eq!(one.then_at(2.0, 1.0).err(), Some(Error::CapacityExceeded("targets")));
+        let two: Setpoint<f64, 2> = Setpoint::new(0.0, 0.01).unwrap().then_at(1.0, 1.0).unwrap();
+        assert_eq!(two.then_at(0.5, 1.0).err(), Some(Error::Inconsistent("time")));
+        assert_eq!(
+            Setpoint::<f64, 1>::new(0.0, 0.0).err(),
+            Some(Error::NotPositive("ts"))
+        );
+    }
+}
