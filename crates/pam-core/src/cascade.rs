@@ -118,7 +118,9 @@ impl<T: Real> Stage<T> for PressureLoops<T> {
     fn step(&mut self, reference: MusclePair<T>, meas: &Measurements<T>) -> Actuation<T> {
         let bar = T::lit(PA_PER_BAR);
         let up = self.up.update(reference.up / bar, meas.pressure_up / bar);
-        let down = self.down.update(reference.down / bar, meas.pressure_down / bar);
+        let down = self
+            .down
+            .update(reference.down / bar, meas.pressure_down / bar);
         Actuation {
             valve: MusclePair {
                 up: self.null_voltage + up,
@@ -211,11 +213,22 @@ impl<T: Real> CascadeConfig<T> {
         let bar = T::lit(PA_PER_BAR);
         let allocation = CoContraction::new(p0 * bar, p_max * bar)?;
         let stages = Chain::new(
-            Chain::new(PositionStage { pid: Pid::new(position) }, allocation),
+            Chain::new(
+                PositionStage {
+                    pid: Pid::new(position),
+                },
+                allocation,
+            ),
             PressureLoops::new(pressure, null)?,
         );
-        let hold = MusclePair { up: null, down: null };
-        let p0_pa = MusclePair { up: p0 * bar, down: p0 * bar };
+        let hold = MusclePair {
+            up: null,
+            down: null,
+        };
+        let p0_pa = MusclePair {
+            up: p0 * bar,
+            down: p0 * bar,
+        };
         ControlLoop::new(
             stages,
             self.ts,
@@ -342,6 +355,9 @@ mod tests {
         assert_eq!(c.build().err(), Some(Error::NotPositive("ts")));
         let mut c = CascadeConfig::<f64>::seed000();
         c.mean_pressure_bar = 7.0;
-        assert_eq!(c.build().err(), Some(Error::Inconsistent("mean_pressure_bar")));
+        assert_eq!(
+            c.build().err(),
+            Some(Error::Inconsistent("mean_pressure_bar"))
+        );
     }
 }

@@ -113,7 +113,10 @@ mod tests {
     fn validators_name_the_parameter() {
         assert_eq!(finite("dt", f64::NAN), Err(Error::NonFinite("dt")));
         assert_eq!(positive("dt", 0.0f32), Err(Error::NotPositive("dt")));
-        assert_eq!(non_negative("tip_mass", -1.0), Err(Error::Negative("tip_mass")));
+        assert_eq!(
+            non_negative("tip_mass", -1.0),
+            Err(Error::Negative("tip_mass"))
+        );
         assert_eq!(in_range("q", 2.0, 0.0, 1.0), Err(Error::OutOfRange("q")));
         assert_eq!(in_range("q", 0.5, 0.0, 1.0), Ok(0.5));
         assert_eq!(Error::Negative("tip_mass").parameter(), "tip_mass");

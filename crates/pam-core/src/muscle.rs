@@ -105,6 +105,12 @@ pub struct Dmsp20<T> {
     braid: BraidGeometry<T>,
 }
 
+/// DMSP-20 rest diameter (m): the "20" of its type name.
+pub const DMSP20_REST_DIAMETER: f64 = 0.020;
+/// DMSP-20 rest braid angle (deg), chosen so that the braid model gives
+/// about 63 cm^3 at q = 0 and 112 cm^3 at q = 0.2 for 200 mm (SPEC §3).
+pub const DMSP20_BRAID_ANGLE_DEG: f64 = 28.5;
+
 /// Contraction range the force polynomial is evaluated on; outside it `q`
 /// is clamped (the fit's data span 0..0.25, Festo allows up to 25 %).
 pub const FORCE_FIT_CONTRACTION_MAX: f64 = 0.25;
@@ -117,7 +123,11 @@ impl<T: Real> Dmsp20<T> {
         Self::with_coefficients(
             rest_length,
             &DMSP20_FORCE,
-            BraidGeometry::new(rest_length, T::lit(0.020), T::lit(28.5f64.to_radians()))?,
+            BraidGeometry::new(
+                rest_length,
+                T::lit(DMSP20_REST_DIAMETER),
+                T::lit(DMSP20_BRAID_ANGLE_DEG.to_radians()),
+            )?,
         )
     }
 
@@ -128,7 +138,12 @@ impl<T: Real> Dmsp20<T> {
         braid: BraidGeometry<T>,
     ) -> Result<Self, Error> {
         positive("rest_length", rest_length)?;
-        if coefficients.d.iter().chain(coefficients.phi.iter()).any(|c| !c.is_finite()) {
+        if coefficients
+            .d
+            .iter()
+            .chain(coefficients.phi.iter())
+            .any(|c| !c.is_finite())
+        {
             return Err(Error::NonFinite("coefficients"));
         }
         let [d1, d2, d3] = coefficients.d;

@@ -243,7 +243,8 @@ impl<T: Real> Pid<T> {
         let u = v.clamp(c.out_min, c.out_max);
         match c.anti_windup {
             AntiWindup::Clamping => {
-                let pushing_out = (v > c.out_max && e > T::zero()) || (v < c.out_min && e < T::zero());
+                let pushing_out =
+                    (v > c.out_max && e > T::zero()) || (v < c.out_min && e < T::zero());
                 if !pushing_out {
                     s.integral = (s.integral + c.ki * c.ts * e).clamp(c.out_min, c.out_max);
                 }
@@ -358,7 +359,9 @@ mod tests {
         let cfg = PidConfig::builder(0.01f64)
             .gains(0.0, 100.0, 0.0)
             .limits(-1.0, 1.0)
-            .anti_windup(AntiWindup::BackCalculation { tracking_gain: 50.0 })
+            .anti_windup(AntiWindup::BackCalculation {
+                tracking_gain: 50.0,
+            })
             .build()
             .unwrap();
         let mut p = Pid::new(cfg);
@@ -371,7 +374,10 @@ mod tests {
 
     #[test]
     fn no_derivative_kick_on_measurement() {
-        let cfg = PidConfig::builder(0.01).gains(0.0, 0.0, 1.0).build().unwrap();
+        let cfg = PidConfig::builder(0.01)
+            .gains(0.0, 0.0, 1.0)
+            .build()
+            .unwrap();
         let mut p = Pid::new(cfg);
         p.update(0.0, 0.0);
         assert_eq!(p.update(5.0, 0.0), 0.0);
@@ -380,14 +386,30 @@ mod tests {
     #[test]
     fn builder_rejects_bad_values() {
         let b = PidConfig::builder(0.01);
-        assert_eq!(b.gains(f64::NAN, 0.0, 0.0).build(), Err(Error::NonFinite("kp")));
-        assert_eq!(b.gains(0.0, -1.0, 0.0).build(), Err(Error::Negative("ki")));
-        assert_eq!(b.gains(0.0, 0.0, f64::INFINITY).build(), Err(Error::NonFinite("kd")));
-        assert_eq!(PidConfig::builder(0.0).build(), Err(Error::NotPositive("ts")));
-        assert_eq!(PidConfig::builder(-1.0f32).build(), Err(Error::NotPositive("ts")));
-        assert_eq!(b.limits(1.0, -1.0).build(), Err(Error::Inconsistent("out_min")));
         assert_eq!(
-            b.anti_windup(AntiWindup::BackCalculation { tracking_gain: 0.0 }).build(),
+            b.gains(f64::NAN, 0.0, 0.0).build(),
+            Err(Error::NonFinite("kp"))
+        );
+        assert_eq!(b.gains(0.0, -1.0, 0.0).build(), Err(Error::Negative("ki")));
+        assert_eq!(
+            b.gains(0.0, 0.0, f64::INFINITY).build(),
+            Err(Error::NonFinite("kd"))
+        );
+        assert_eq!(
+            PidConfig::builder(0.0).build(),
+            Err(Error::NotPositive("ts"))
+        );
+        assert_eq!(
+            PidConfig::builder(-1.0f32).build(),
+            Err(Error::NotPositive("ts"))
+        );
+        assert_eq!(
+            b.limits(1.0, -1.0).build(),
+            Err(Error::Inconsistent("out_min"))
+        );
+        assert_eq!(
+            b.anti_windup(AntiWindup::BackCalculation { tracking_gain: 0.0 })
+                .build(),
             Err(Error::NotPositive("tracking_gain"))
         );
     }

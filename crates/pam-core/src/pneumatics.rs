@@ -42,6 +42,11 @@ impl<T: Real> Iso6358<T> {
         self.conductance
     }
 
+    /// Critical pressure ratio `b`.
+    pub fn critical_ratio(&self) -> T {
+        self.critical_ratio
+    }
+
     /// Mass flow (kg/s) from `p_from` to `p_to` (absolute Pa) at upstream
     /// temperature `temperature` (K), through `opening` (0..1) of the full
     /// conductance. Choked for `p_to/p_from <= b`:
@@ -122,7 +127,12 @@ impl<T: Real> ValveConfig<T> {
         positive("spool_time_constant", self.spool_time_constant)?;
         positive("span", self.span)?;
         positive("null_voltage", self.null_voltage)?;
-        in_range("dead_band", self.dead_band, T::zero(), self.span * T::lit(0.5))?;
+        in_range(
+            "dead_band",
+            self.dead_band,
+            T::zero(),
+            self.span * T::lit(0.5),
+        )?;
         in_range("leak_fraction", self.leak_fraction, T::zero(), T::lit(0.1))?;
         Ok(self)
     }

@@ -58,7 +58,12 @@ impl<T: Real> PulleyGeometry<T> {
             lever_radius: positive("lever_radius", lever_radius)?,
             rest_length: positive("rest_length", rest_length)?,
             neutral_angle: finite("neutral_angle", neutral_angle)?,
-            neutral_contraction: in_range("neutral_contraction", neutral_contraction, T::zero(), T::lit(0.25))?,
+            neutral_contraction: in_range(
+                "neutral_contraction",
+                neutral_contraction,
+                T::zero(),
+                T::lit(0.25),
+            )?,
         })
     }
 
@@ -77,6 +82,18 @@ impl<T: Real> PulleyGeometry<T> {
     pub fn lever_radius(&self) -> T {
         self.lever_radius
     }
+    /// Muscle rest length `L0` (m).
+    pub fn rest_length(&self) -> T {
+        self.rest_length
+    }
+    /// Angle where both muscles have the neutral contraction (rad).
+    pub fn neutral_angle(&self) -> T {
+        self.neutral_angle
+    }
+    /// Contraction of both muscles at the neutral angle.
+    pub fn neutral_contraction(&self) -> T {
+        self.neutral_contraction
+    }
 }
 
 impl<T: Real> JointGeometry<T> for PulleyGeometry<T> {
@@ -89,7 +106,10 @@ impl<T: Real> JointGeometry<T> for PulleyGeometry<T> {
     }
     fn contraction_rates(&self, _angle: T, velocity: T) -> MusclePair<T> {
         let rate = self.lever_radius * velocity / self.rest_length;
-        MusclePair { up: -rate, down: rate }
+        MusclePair {
+            up: -rate,
+            down: rate,
+        }
     }
     fn lifting_torque(&self, _angle: T, force: MusclePair<T>) -> T {
         self.lever_radius * (force.up - force.down)
@@ -423,16 +443,18 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Plant<T, 6> for Rig<T, M, 
     type Input = MusclePair<T>;
 
     /// Seed 000 eq. (8)-(9) with the muscle torque of the geometry, pivot
-    /// friction and the stops: `I theta'' = S(theta) - tau_muscles - b omega
-    /// + tau_stops`; chamber pressures by the polytropic balance with the
-    /// muscle volume moving with contraction; spools by their lag.
+    /// friction and the stops,
+    /// `I theta'' = S(theta) - tau_muscles - b omega + tau_stops`;
+    /// chamber pressures by the polytropic balance with the muscle volume
+    /// moving with contraction; spools by their lag.
     fn derivatives(&self, x: &RigState<T>, valve_volts: &MusclePair<T>) -> RigState<T> {
         let c = &self.config;
         let (angle, velocity) = (x[0], x[1]);
         let q = c.geometry.contractions(angle);
         let q_rate = c.geometry.contraction_rates(angle, velocity);
         let forces = self.muscle_forces(x);
-        let accel = (c.arm.gravity_torque(angle) - c.geometry.lifting_torque(angle, forces)
+        let accel = (c.arm.gravity_torque(angle)
+            - c.geometry.lifting_torque(angle, forces)
             - c.arm.friction * velocity
             + c.stops.torque(angle, velocity))
             / self.inertia;
@@ -642,6 +664,9 @@ mod tests {
         assert_eq!(Seed000Rig::new(c).err(), Some(Error::NonFinite("arm_mass")));
         let mut c = RigConfig::<f32, _, _>::seed000(3.0).unwrap();
         c.stops.lower = 0.0;
-        assert_eq!(Seed000Rig::new(c).err(), Some(Error::Inconsistent("upper_stop")));
+        assert_eq!(
+            Seed000Rig::new(c).err(),
+            Some(Error::Inconsistent("upper_stop"))
+        );
     }
 }

@@ -142,11 +142,20 @@ mod tests {
     fn rejects_bad_input() {
         let s: Setpoint<f64, 1> = Setpoint::new(0.0, 0.01).unwrap();
         assert_eq!(s.with_slope(0.0).err(), Some(Error::NotPositive("slope")));
-        assert_eq!(s.then_at(f64::NAN, 1.0).err(), Some(Error::NonFinite("time")));
+        assert_eq!(
+            s.then_at(f64::NAN, 1.0).err(),
+            Some(Error::NonFinite("time"))
+        );
         let one = s.then_at(1.0, 1.0).unwrap();
-        assert_eq!(one.then_at(2.0, 1.0).err(), Some(Error::CapacityExceeded("targets")));
+        assert_eq!(
+            one.then_at(2.0, 1.0).err(),
+            Some(Error::CapacityExceeded("targets"))
+        );
         let two: Setpoint<f64, 2> = Setpoint::new(0.0, 0.01).unwrap().then_at(1.0, 1.0).unwrap();
-        assert_eq!(two.then_at(0.5, 1.0).err(), Some(Error::Inconsistent("time")));
+        assert_eq!(
+            two.then_at(0.5, 1.0).err(),
+            Some(Error::Inconsistent("time"))
+        );
         assert_eq!(
             Setpoint::<f64, 1>::new(0.0, 0.0).err(),
             Some(Error::NotPositive("ts"))

@@ -77,7 +77,7 @@ fn put<T: Copy>(buffer: &mut [T], k: usize, value: T) {
 
 impl<T: Real> Trace<'_, T> {
     /// Number of ticks, after checking all buffers agree.
-    pub fn len(&self) -> Result<usize, Error> {
+    pub fn ticks(&self) -> Result<usize, Error> {
         let n = self.time.len();
         let others = [
             ("setpoint", self.setpoint.len()),
@@ -162,7 +162,7 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Simulator<T, M, G> {
         state: &mut RigState<T>,
         trace: &mut Trace<'_, T>,
     ) -> Result<(), Error> {
-        let ticks = trace.len()?;
+        let ticks = trace.ticks()?;
         let ts = control.sample_time();
         if (setpoint.ts() - ts).abs() > T::lit(1e-9) * ts {
             return Err(Error::Inconsistent("setpoint.ts"));
@@ -227,13 +227,31 @@ mod tests {
         let [time, setpoint, angle, measured_angle, velocity, pressure_up, pressure_down, pressure_ref_up, pressure_ref_down, valve_up, valve_down, contact_force] =
             &mut bufs;
         let mut trace = Trace {
-            time, setpoint, angle, measured_angle, velocity, pressure_up, pressure_down,
-            pressure_ref_up, pressure_ref_down, valve_up, valve_down, contact_force,
+            time,
+            setpoint,
+            angle,
+            measured_angle,
+            velocity,
+            pressure_up,
+            pressure_down,
+            pressure_ref_up,
+            pressure_ref_down,
+            valve_up,
+            valve_down,
+            contact_force,
         };
         sim.run(&mut control, &mut sp, &mut x, &mut trace).unwrap();
         let last = trace.angle[N - 1].as_f64().to_degrees();
-        let peak = trace.angle.iter().map(|a| a.as_f64().to_degrees()).fold(f64::MIN, f64::max);
-        let valves_ok = trace.valve_up.iter().chain(trace.valve_down.iter()).all(|v| v.as_f64().is_finite());
+        let peak = trace
+            .angle
+            .iter()
+            .map(|a| a.as_f64().to_degrees())
+            .fold(f64::MIN, f64::max);
+        let valves_ok = trace
+            .valve_up
+            .iter()
+            .chain(trace.valve_down.iter())
+            .all(|v| v.as_f64().is_finite());
         assert!(valves_ok);
         (last, peak, trace.time[N - 1].as_f64())
     }
@@ -252,7 +270,8 @@ mod tests {
     #[test]
     fn mismatched_buffers_are_named() {
         let rig = Seed000Rig::new(RigConfig::seed000(3.0).unwrap()).unwrap();
-        let mut sim = Simulator::new(rig, Sensors::new(SensorConfig::seed000()).unwrap(), 1e-4).unwrap();
+        let mut sim =
+            Simulator::new(rig, Sensors::new(SensorConfig::seed000()).unwrap(), 1e-4).unwrap();
         let mut control = CascadeConfig::seed000().build().unwrap();
         let mut sp: Setpoint<f64, 1> = Setpoint::new(0.5, 0.002).unwrap();
         let (mut x, _) = sim.rig().equilibrium(0.5, 3e5).unwrap();
@@ -262,15 +281,28 @@ mod tests {
         let mut d = [[0.0; 4]; 9];
         let [d0, d1, d2, d3, d4, d5, d6, d7, d8] = &mut d;
         let mut trace = Trace {
-            time: &mut a, setpoint: &mut b, angle: &mut c, measured_angle: d0, velocity: d1,
-            pressure_up: d2, pressure_down: d3, pressure_ref_up: d4, pressure_ref_down: d5,
-            valve_up: d6, valve_down: d7, contact_force: d8,
+            time: &mut a,
+            setpoint: &mut b,
+            angle: &mut c,
+            measured_angle: d0,
+            velocity: d1,
+            pressure_up: d2,
+            pressure_down: d3,
+            pressure_ref_up: d4,
+            pressure_ref_down: d5,
+            valve_up: d6,
+            valve_down: d7,
+            contact_force: d8,
         };
         assert_eq!(
             sim.run(&mut control, &mut sp, &mut x, &mut trace),
             Err(Error::BufferLength("angle"))
         );
-        assert_eq!(Simulator::new(rig, Sensors::new(SensorConfig::seed000()).unwrap(), 3e-4).unwrap().substeps(0.002),
-            Err(Error::Inconsistent("plant_dt")));
+        assert_eq!(
+            Simulator::new(rig, Sensors::new(SensorConfig::seed000()).unwrap(), 3e-4)
+                .unwrap()
+                .substeps(0.002),
+            Err(Error::Inconsistent("plant_dt"))
+        );
     }
 }

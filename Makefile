@@ -1,0 +1,54 @@
+# Everything goes into .venv (Python) and target/ (Rust); nothing is
+# installed outside the repository.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+DEPS := $(VENV)/.deps-installed
+BUILT := $(VENV)/.pam-built
+RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml pyproject.toml
+
+.PHONY: demo test setup build rust-test firmware-test py-test stubtest bench lint clean
+
+setup: $(DEPS)
+
+$(DEPS): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "matplotlib>=3.7" "pytest>=7" "hypothesis>=6" "mypy>=1.8"
+	touch $@
+
+build: $(BUILT)
+
+$(BUILT): $(DEPS) $(RUST_SOURCES)
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet
+	touch $@
+
+## Runs the flagship scenario (seed 000 Fig. 8), prints its figures, writes out/fig8.png.
+demo: build
+	$(PY) -m pam fig8 --out out/fig8.png
+
+## Cargo tests, the firmware proof, pytest and the stub check.
+test: build rust-test firmware-test py-test stubtest
+
+rust-test:
+	cargo test -p pam-core --release
+
+firmware-test:
+	bash firmware/run.sh
+
+py-test: build
+	$(PY) -m pytest tests
+
+stubtest: build
+	$(PY) -m mypy.stubtest pam._pam
+
+bench: build
+	cargo bench -p pam-core --bench ticks
+	$(PY) benches/compare.py
+
+lint:
+	cargo fmt --all -- --check
+	cargo clippy --workspace --all-targets -- -D warnings
+
+clean:
+	rm -rf $(VENV) target firmware/target out

@@ -1,0 +1,44 @@
+"""pam: control kernel for joints driven by pneumatic artificial muscles.
+
+The kernel is Rust (``pam._pam``); this package adds scenario scripting,
+metrics and plots. Quick look::
+
+    import pam
+    run = pam.scenarios.fig8_step()
+    print(run.step_metrics())
+    run.plot("fig8.png")
+"""
+
+from pam._pam import (
+    DMSP20_FORCE_D,
+    DMSP20_FORCE_PHI,
+    Actuation,
+    CascadeLoop,
+    PamError,
+    Pid,
+    Rig,
+    Setpoint,
+    muscle_force,
+    muscle_volume,
+    valve_mass_flow,
+)
+from pam import scenarios
+from pam.run import Run, StepMetrics, simulate
+
+__all__ = [
+    "DMSP20_FORCE_D",
+    "DMSP20_FORCE_PHI",
+    "Actuation",
+    "CascadeLoop",
+    "PamError",
+    "Pid",
+    "Rig",
+    "Run",
+    "Setpoint",
+    "StepMetrics",
+    "muscle_force",
+    "muscle_volume",
+    "scenarios",
+    "simulate",
+    "valve_mass_flow",
+]

@@ -1,0 +1,179 @@
+"""Type stubs for the compiled kernel bindings (``pam._pam``).
+
+Units: angles in degrees and pressures in bar (gauge) where a name says so
+(``*_deg``, ``*_bar``); everything else is SI (s, rad, Pa, N, m, kg, V).
+"""
+
+from collections.abc import Sequence
+from typing import Any, Literal, final
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from typing_extensions import Self
+
+__all__ = [
+    "DMSP20_FORCE_D",
+    "DMSP20_FORCE_PHI",
+    "Actuation",
+    "CascadeLoop",
+    "PamError",
+    "Pid",
+    "Rig",
+    "Setpoint",
+    "muscle_force",
+    "muscle_volume",
+    "simulate",
+    "valve_mass_flow",
+]
+
+_FloatArray = NDArray[np.float64]
+
+class PamError(ValueError):
+    """A parameter or input was rejected; ``parameter`` names it."""
+
+    parameter: str
+
+DMSP20_FORCE_D: tuple[float, float, float]
+DMSP20_FORCE_PHI: tuple[float, float, float, float, float]
+
+def muscle_force(pressure_pa: ArrayLike, contraction: ArrayLike) -> _FloatArray: ...
+def muscle_volume(contraction: ArrayLike, rest_length: float = 0.2) -> _FloatArray: ...
+def valve_mass_flow(
+    p_from_pa: ArrayLike,
+    p_to_pa: ArrayLike,
+    opening: float = 1.0,
+    *,
+    conductance: float = 2.7e-8,
+    critical_ratio: float = 0.3,
+    temperature: float = 293.15,
+) -> _FloatArray: ...
+
+@final
+class Pid:
+    def __new__(
+        cls,
+        *,
+        ts: float,
+        kp: float,
+        ki: float = 0.0,
+        kd: float = 0.0,
+        derivative_filter: float = 0.0,
+        derivative_on: Literal["error", "measurement"] = "measurement",
+        out_min: float = ...,
+        out_max: float = ...,
+        anti_windup: Literal["clamping", "back_calculation"] = "clamping",
+        tracking_gain: float = 1.0,
+    ) -> Self: ...
+    def update(self, setpoint: float, measurement: float) -> float: ...
+    def run(self, setpoints: ArrayLike, measurements: ArrayLike) -> _FloatArray: ...
+    def set_output(self, output: float) -> None: ...
+    def retune(self, *, kp: float | None = None, ki: float | None = None, kd: float | None = None) -> None: ...
+    def reset(self) -> None: ...
+    @property
+    def output(self) -> float: ...
+    @property
+    def integral(self) -> float: ...
+
+@final
+class Rig:
+    def __new__(
+        cls,
+        *,
+        tip_mass: float = 3.0,
+        plane: Literal["vertical", "horizontal"] = "vertical",
+        upper_stop_deg: float = 5.0,
+        lower_stop_deg: float = 65.0,
+        friction: float = 0.5,
+        arm_mass: float = 0.987,
+        arm_length: float = 0.45,
+        arm_width: float = 0.04,
+        stop_stiffness: float = 5.0e4,
+        stop_damping: float = 150.0,
+        contact_radius: float = 0.367,
+        supply_bar: float = 7.0,
+        polytropic: float = 1.2,
+        dead_volume_cm3: float = 10.0,
+        valve_conductance: float = 2.7e-8,
+        valve_critical_ratio: float = 0.3,
+        spool_time_constant: float = 2.5e-3,
+        valve_dead_band: float = 0.05,
+        valve_leak_fraction: float = 0.005,
+    ) -> Self: ...
+    @property
+    def inertia(self) -> float: ...
+    def parameters(self) -> dict[str, float]: ...
+    def derivatives(self, state: ArrayLike, valve_up: float, valve_down: float) -> _FloatArray: ...
+    def rk4_step(self, state: ArrayLike, valve_up: float, valve_down: float, dt: float) -> _FloatArray: ...
+    def equilibrium(self, angle_deg: float, mean_pressure_bar: float = 3.0) -> tuple[_FloatArray, float]: ...
+    def gravity_torque(self, angle_rad: float) -> float: ...
+    def mechanical_energy(self, state: ArrayLike) -> float: ...
+    def muscle_forces(self, state: ArrayLike) -> tuple[float, float]: ...
+    def contact_force(self, state: ArrayLike) -> float: ...
+
+@final
+class Actuation:
+    @property
+    def valve_up(self) -> float: ...
+    @property
+    def valve_down(self) -> float: ...
+    @property
+    def pressure_ref_up_bar(self) -> float: ...
+    @property
+    def pressure_ref_down_bar(self) -> float: ...
+
+@final
+class CascadeLoop:
+    def __new__(
+        cls,
+        *,
+        ts: float = 0.002,
+        position_gains: tuple[float, float, float] = ...,
+        position_derivative_filter: float = 0.01,
+        position_derivative_on: Literal["error", "measurement"] = "error",
+        pressure_gains: tuple[float, float] = ...,
+        mean_pressure_bar: float = 3.0,
+        max_pressure_bar: float = 6.0,
+        null_voltage: float = 5.0,
+    ) -> Self: ...
+    @property
+    def ts(self) -> float: ...
+    @property
+    def fault(self) -> str | None: ...
+    def step(
+        self,
+        setpoint_deg: float,
+        angle_deg: float,
+        pressure_up_bar: float,
+        pressure_down_bar: float,
+    ) -> Actuation: ...
+    def preset_pressure_difference(self, dp_bar: float) -> None: ...
+    def reset(self) -> None: ...
+
+@final
+class Setpoint:
+    def __new__(
+        cls,
+        initial_deg: float,
+        *,
+        ts: float = 0.002,
+        slope_deg_s: float = ...,
+        steps: Sequence[tuple[float, float]] = ...,
+    ) -> Self: ...
+    def values(self, n: int) -> _FloatArray: ...
+
+def simulate(
+    rig: Rig,
+    loop: CascadeLoop,
+    setpoint: Setpoint,
+    *,
+    duration: float,
+    plant_dt: float = 1e-4,
+    initial_angle_deg: float | None = None,
+    encoder_pulses_per_turn: int = 180000,
+    pressure_noise_bar: float = 0.002,
+    seed: int = 1,
+) -> dict[str, Any]:
+    """Arrays keyed time, setpoint, angle, measured_angle, velocity,
+    pressure_up, pressure_down, pressure_ref_up, pressure_ref_down,
+    valve_up, valve_down, contact_force (SI, gauge Pa), plus "fault"
+    (None or the loop's latched fault)."""

@@ -1,0 +1,53 @@
+"""Matplotlib figures of a run, laid out like seed 000's Figure 8."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from pam.run import Run
+
+
+def plot_run(run: Run, path: str | Path | None = None, *, show: bool = False) -> Any:
+    import matplotlib
+
+    if not show:
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = run.time
+    fig, (ax_angle, ax_p, ax_v) = plt.subplots(
+        3, 1, figsize=(8, 8.5), sharex=True, gridspec_kw={"height_ratios": [2, 1.3, 1]}
+    )
+    ax_angle.plot(t, run.setpoint_deg, "--", color="0.35", lw=1.2, label="set-point")
+    ax_angle.plot(t, run.angle_deg, color="C0", lw=1.6, label="angle")
+    ax_angle.set_ylabel("angle from vertical (deg)")
+    ax_angle.set_title(run.title)
+    ax_angle.grid(True, alpha=0.3)
+    ax_angle.legend(loc="lower right")
+
+    ax_p.plot(t, run.pressure_up_bar, color="C1", lw=1.2, label="upper muscle")
+    ax_p.plot(t, run.pressure_ref_up_bar, "--", color="C1", lw=0.9, label="upper reference")
+    ax_p.plot(t, run.pressure_down_bar, color="C2", lw=1.2, label="lower muscle")
+    ax_p.plot(t, run.pressure_ref_down_bar, "--", color="C2", lw=0.9, label="lower reference")
+    ax_p.set_ylabel("pressure (bar, gauge)")
+    ax_p.grid(True, alpha=0.3)
+    ax_p.legend(loc="best", fontsize=8, ncol=2)
+
+    ax_v.plot(t, run["valve_up"], color="C1", lw=1.0, label="upper valve")
+    ax_v.plot(t, run["valve_down"], color="C2", lw=1.0, label="lower valve")
+    ax_v.axhline(5.0, color="0.5", lw=0.6)
+    ax_v.set_ylabel("valve command (V)")
+    ax_v.set_xlabel("time (s)")
+    ax_v.grid(True, alpha=0.3)
+    ax_v.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=110)
+    if show:
+        plt.show()
+    else:
+        plt.close(fig)
+    return fig

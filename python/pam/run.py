@@ -1,0 +1,137 @@
+"""A simulated run: the kernel's SI signals plus metrics and plots in the
+units control engineers read (degrees, bar)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pam import _pam
+
+FloatArray = NDArray[np.float64]
+
+PA_PER_BAR = 1e5
+
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """Step-response figures, in degrees and seconds."""
+
+    rise_time: float
+    """10 % to 90 % of the set-point change (s); nan if never reached."""
+    overshoot: float
+    """Peak excursion beyond the final set-point, in the step's direction (deg, >= 0)."""
+    steady_state_error: float
+    """|mean angle over the final window - final set-point| (deg)."""
+    settling_time: float
+    """Time after the set-point starts moving until the angle stays within the band (s)."""
+
+    def summary(self) -> str:
+        return (
+            f"rise time {self.rise_time * 1e3:.0f} ms, overshoot {self.overshoot:.3f} deg, "
+            f"steady-state error {self.steady_state_error:.4f} deg, "
+            f"settling time {self.settling_time * 1e3:.0f} ms"
+        )
+
+
+@dataclass(frozen=True)
+class Run:
+    """Signals of one closed-loop simulation.
+
+    ``run["angle"]`` gives the kernel's SI array (rad); the properties give
+    the same signals in degrees and bar.
+    """
+
+    signals: dict[str, FloatArray]
+    fault: str | None
+    title: str = "pam run"
+
+    def __getitem__(self, name: str) -> FloatArray:
+        return self.signals[name]
+
+    def keys(self) -> list[str]:
+        return list(self.signals)
+
+    @property
+    def time(self) -> FloatArray:
+        return self.signals["time"]
+
+    @property
+    def angle_deg(self) -> FloatArray:
+        return np.degrees(self.signals["angle"])
+
+    @property
+    def setpoint_deg(self) -> FloatArray:
+        return np.degrees(self.signals["setpoint"])
+
+    @property
+    def pressure_up_bar(self) -> FloatArray:
+        return self.signals["pressure_up"] / PA_PER_BAR
+
+    @property
+    def pressure_down_bar(self) -> FloatArray:
+        return self.signals["pressure_down"] / PA_PER_BAR
+
+    @property
+    def pressure_ref_up_bar(self) -> FloatArray:
+        return self.signals["pressure_ref_up"] / PA_PER_BAR
+
+    @property
+    def pressure_ref_down_bar(self) -> FloatArray:
+        return self.signals["pressure_ref_down"] / PA_PER_BAR
+
+    def step_metrics(self, band_deg: float = 0.2, final_window: float = 0.5) -> StepMetrics:
+        """Rise time, overshoot, steady-state error and settling time of a
+        single step (or slope-limited step) in the set-point."""
+        t, y, r = self.time, self.angle_deg, self.setpoint_deg
+        start, target = float(r[0]), float(r[-1])
+        change = target - start
+        if change == 0.0:
+            raise ValueError("step_metrics needs a set-point that changes")
+        sign = np.sign(change)
+        moving = np.flatnonzero(r != r[0])
+        t0 = float(t[moving[0]]) if moving.size else float(t[0])
+        progress = (y - start) / change
+
+        def first_time(level: float) -> float:
+            idx = np.flatnonzero((t >= t0) & (progress >= level))
+            return float(t[idx[0]]) if idx.size else float("nan")
+
+        rise = first_time(0.9) - first_time(0.1)
+        after = t >= t0
+        overshoot = max(0.0, float(np.max(sign * (y[after] - target))))
+        window = t >= t[-1] - final_window
+        sse = abs(float(np.mean(y[window])) - target)
+        outside = np.flatnonzero(after & (np.abs(y - target) > band_deg))
+        settle = float(t[outside[-1]] - t0) if outside.size else 0.0
+        return StepMetrics(rise, overshoot, sse, settle)
+
+    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+        """Angle against set-point, pressures against references, valve
+        commands; writes a PNG to ``path`` when given. Returns the figure."""
+        from pam.plot import plot_run
+
+        return plot_run(self, path, show=show)
+
+
+def simulate(
+    rig: _pam.Rig,
+    loop: _pam.CascadeLoop,
+    setpoint: _pam.Setpoint,
+    *,
+    duration: float,
+    title: str = "pam run",
+    **options: Any,
+) -> Run:
+    """Runs ``loop`` against ``rig`` from rest at equilibrium at the
+    set-point's initial angle (or ``initial_angle_deg``). The kernel runs
+    with the GIL released. ``options`` go to the kernel: ``plant_dt``,
+    ``initial_angle_deg``, ``encoder_pulses_per_turn``,
+    ``pressure_noise_bar``, ``seed``."""
+    raw = _pam.simulate(rig, loop, setpoint, duration=duration, **options)
+    fault = raw.pop("fault")
+    return Run(signals=raw, fault=fault, title=title)

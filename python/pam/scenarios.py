@@ -1,0 +1,45 @@
+"""Scenarios reproduced from the papers, each a function returning a Run."""
+
+from __future__ import annotations
+
+from pam import _pam
+from pam.run import Run, simulate
+
+#: Seed 000 Fig. 8 set-up: mid-range 10 deg step at 20 deg/s, 3 kg tip.
+FIG8_START_DEG = 30.0
+FIG8_STEP_DEG = 10.0
+FIG8_SLOPE_DEG_S = 20.0
+FIG8_STEP_TIME = 0.5
+
+
+def fig8_step(
+    *,
+    tip_mass: float = 3.0,
+    duration: float = 3.0,
+    loop: _pam.CascadeLoop | None = None,
+    rig: _pam.Rig | None = None,
+    **options: object,
+) -> Run:
+    """Seed 000 Figure 8, free motion: a 10 deg step at 20 deg/s from 30 deg
+    (the middle of the 5..65 deg range) with a 3 kg tip mass, under the
+    cascade position controller of Figure 7 with the paper's gains."""
+    rig = rig if rig is not None else _pam.Rig(tip_mass=tip_mass)
+    loop = loop if loop is not None else _pam.CascadeLoop()
+    setpoint = _pam.Setpoint(
+        FIG8_START_DEG,
+        ts=loop.ts,
+        slope_deg_s=FIG8_SLOPE_DEG_S,
+        steps=[(FIG8_STEP_TIME, FIG8_START_DEG + FIG8_STEP_DEG)],
+    )
+    return simulate(
+        rig,
+        loop,
+        setpoint,
+        duration=duration,
+        title=f"Seed 000 Fig. 8: 10 deg step at 20 deg/s, {tip_mass:g} kg tip, cascade position control",
+        **options,  # type: ignore[arg-type]
+    )
+
+
+#: Scenario name -> function, for ``python -m pam``.
+SCENARIOS = {"fig8": fig8_step}
