@@ -251,6 +251,25 @@ mod tests {
 
     proptest! {
         #[test]
+        fn f32_flow_tracks_f64(p_from in 1e5f64..8e5, ratio in 0.0f64..1.2, opening in 0.0f64..1.0) {
+            let a = Iso6358::<f64>::new(2.7e-8, 0.3).unwrap().mass_flow(p_from, ratio * p_from, 293.15, opening);
+            let b = Iso6358::<f32>::new(2.7e-8, 0.3).unwrap()
+                .mass_flow(p_from as f32, (ratio * p_from) as f32, 293.15, opening as f32) as f64;
+            prop_assert!((a - b).abs() < 1e-4 * a.abs() + 1e-9, "{a} vs {b}");
+        }
+
+        #[test]
+        fn chamber_pressure_rises_when_filling(p in 1.1e5f64..6.5e5, spool in 0.05f64..1.0) {
+            let v = ValveConfig::<f64>::mpye_5_1_8_hf().unwrap();
+            let pn = Pneumatics::<f64>::standard();
+            let mdot = v.chamber_flow(p, spool, pn.supply, pn.atmosphere, pn.temperature);
+            prop_assert!(mdot > 0.0);
+            prop_assert!(pn.pressure_rate(p, 1e-4, 0.0, mdot) > 0.0);
+            let out = v.chamber_flow(p, -spool, pn.supply, pn.atmosphere, pn.temperature);
+            prop_assert!(out < 0.0);
+        }
+
+        #[test]
         fn flow_is_continuous_and_monotone(r1 in 0.0f64..1.0, dr in 0.0f64..0.01) {
             let o = Iso6358::<f64>::new(2.7e-8, 0.3).unwrap();
             let r2 = (r1 + dr).min(1.0);

@@ -616,6 +616,22 @@ mod tests {
         }
     }
 
+    proptest! {
+        #[test]
+        fn f32_derivatives_track_f64(angle_deg in 5.0f64..65.0, omega in -2.0f64..2.0,
+            p_up in 1.0e5f64..7.0e5, p_down in 1.0e5f64..7.0e5, u_up in 0.0f64..10.0, u_down in 0.0f64..10.0) {
+            let x64 = RigState::<f64>::from([angle_deg.to_radians(), omega, p_up, p_down, 0.1, -0.2]);
+            let x32 = RigState::<f32>::from_iterator(x64.iter().map(|v| *v as f32));
+            let r64 = Seed000Rig::new(RigConfig::seed000(3.0).unwrap()).unwrap();
+            let r32 = Seed000Rig::new(RigConfig::seed000(3.0f32).unwrap()).unwrap();
+            let d64 = r64.derivatives(&x64, &MusclePair { up: u_up, down: u_down });
+            let d32 = r32.derivatives(&x32, &MusclePair { up: u_up as f32, down: u_down as f32 });
+            for (a, b) in d64.iter().zip(d32.iter()) {
+                prop_assert!((a - *b as f64).abs() < 2e-3 * a.abs().max(1.0), "{a} vs {b}");
+            }
+        }
+    }
+
     #[test]
     fn gravity_torque_is_minus_potential_gradient() {
         let arm = ArmConfig::seed000(3.0);
