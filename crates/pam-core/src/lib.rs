@@ -15,7 +15,7 @@
 //! only where the papers state gains in them; those blocks convert once at
 //! their edges and say so.
 //!
-//! Papers are cited by their seed number in the repository's `docs/`:
+//! Papers are cited by their seed number (`docs/model.md` lists them):
 //! "seed 000" is Pujana-Arrese et al., *Position/force control of a 1-DoF
 //! set-up powered by pneumatic muscles*.
 #![cfg_attr(not(any(test, feature = "std")), no_std)]

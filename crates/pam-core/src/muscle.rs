@@ -34,7 +34,8 @@ pub struct ForceCoefficients {
 }
 
 /// Eq. (2)-(3) fitted by least squares to the measured DMSP-20-300 force
-/// map (Martens & Boblan 2017, Appendix A1; `data/dmsp20_300_force_map.csv`)
+/// map (Martens & Boblan 2017, Appendix A1; the project's shared
+/// `data/dmsp20_300_force_map.csv`)
 /// on its 60 points with force > 0. RMS error 3.0 N, max 8.5 N. Re-derived
 /// by `scripts/fit_force_map.py`, which `tests/test_force_fit.py` re-runs.
 /// Valid for `0 <= q <= 0.20`.
@@ -55,8 +56,8 @@ pub const DMSP20_FORCE: ForceCoefficients = ForceCoefficients {
 /// `n` turns, and `cos(theta) = (1 - q) cos(theta0)` as the muscle contracts.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct BraidGeometry<T> {
-    thread_length: T,
-    turns: T,
+    /// `b^3 / (4 pi n^2)` (m^3), the constant factor of the volume.
+    scale: T,
     cos_angle0: T,
     rest_length: T,
 }
@@ -71,28 +72,22 @@ impl<T: Real> BraidGeometry<T> {
         let b = rest_length / braid_angle.cos();
         let turns = b * braid_angle.sin() / (T::pi() * rest_diameter);
         Ok(Self {
-            thread_length: b,
-            turns,
+            scale: b * b * b / (T::lit(4.0) * T::pi() * turns * turns),
             cos_angle0: braid_angle.cos(),
             rest_length,
         })
     }
 
-    fn scale(&self) -> T {
-        let b = self.thread_length;
-        b * b * b / (T::lit(4.0) * T::pi() * self.turns * self.turns)
-    }
-
     /// Volume (m^3) at contraction `q`.
     pub fn volume(&self, q: T) -> T {
         let c = (T::one() - q) * self.cos_angle0;
-        self.scale() * (T::one() - c * c) * c
+        self.scale * (T::one() - c * c) * c
     }
 
     /// dV/dq (m^3): `-cos(theta0) b^3 (1 - 3 cos^2 theta) / (4 pi n^2)`.
     pub fn volume_slope(&self, q: T) -> T {
         let c = (T::one() - q) * self.cos_angle0;
-        -self.cos_angle0 * self.scale() * (T::one() - T::lit(3.0) * c * c)
+        -self.cos_angle0 * self.scale * (T::one() - T::lit(3.0) * c * c)
     }
 }
 
@@ -112,7 +107,8 @@ pub const DMSP20_REST_DIAMETER: f64 = 0.020;
 pub const DMSP20_BRAID_ANGLE_DEG: f64 = 28.5;
 
 /// Contraction range the force polynomial is evaluated on; outside it `q`
-/// is clamped (the fit's data span 0..0.25, Festo allows up to 25 %).
+/// is clamped. The fitted points (force > 0) reach q = 0.20, so 0.20..0.25
+/// (Festo allows up to 25 %) is extrapolation.
 pub const FORCE_FIT_CONTRACTION_MAX: f64 = 0.25;
 
 impl<T: Real> Dmsp20<T> {

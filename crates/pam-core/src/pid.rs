@@ -223,8 +223,12 @@ impl<T: Real> Pid<T> {
     }
 
     /// One sample: returns the limited output for set-point `r` and
-    /// measurement `y`.
+    /// measurement `y`. A non-finite `r` or `y` leaves the state untouched
+    /// and returns the last output, so NaN never enters the integrator.
     pub fn update(&mut self, r: T, y: T) -> T {
+        if !(r.is_finite() && y.is_finite()) {
+            return self.state.output;
+        }
         let c = &self.config;
         let s = &mut self.state;
         let e = r - y;
@@ -259,12 +263,15 @@ impl<T: Real> Pid<T> {
     }
 
     /// Bumpless transfer into this controller: sets the integrator so that
-    /// the next output, for an unchanged error, equals `u` (limited).
-    /// Returns `Err` if `u` is not finite.
+    /// the next output, for unchanged set-point and measurement, equals `u`
+    /// (limited). The derivative term then decays by `Tf / (Tf + Ts)`,
+    /// which the integrator absorbs. Returns `Err` if `u` is not finite.
     pub fn set_output(&mut self, u: T) -> Result<(), Error> {
-        let u = finite("output", u)?.clamp(self.config.out_min, self.config.out_max);
+        let c = &self.config;
+        let u = finite("output", u)?.clamp(c.out_min, c.out_max);
         let s = &mut self.state;
-        s.integral = u - self.config.kp * s.previous_error - s.derivative;
+        let next_derivative = c.derivative_filter * s.derivative / (c.derivative_filter + c.ts);
+        s.integral = u - c.kp * s.previous_error - next_derivative;
         s.output = u;
         Ok(())
     }
@@ -373,6 +380,16 @@ mod tests {
     }
 
     #[test]
+    fn non_finite_input_holds_the_output() {
+        let mut p = pi::<f64>(1.0, 10.0);
+        let u = p.update(0.3, 0.0);
+        let state = *p.state();
+        assert_eq!(p.update(f64::NAN, 0.0), u);
+        assert_eq!(p.update(0.0, f64::INFINITY), u);
+        assert_eq!(*p.state(), state);
+    }
+
+    #[test]
     fn no_derivative_kick_on_measurement() {
         let cfg = PidConfig::builder(0.01)
             .gains(0.0, 0.0, 1.0)
@@ -426,9 +443,11 @@ mod tests {
         }
 
         #[test]
-        fn set_output_is_bumpless(errs in proptest::collection::vec(-10f64..10.0, 1..50), u0 in -4.0f64..4.0) {
-            let mut p = Pid::new(PidConfig::builder(0.002).gains(0.7, 3.0, 0.0)
-                .limits(-5.0, 5.0).build().unwrap());
+        fn set_output_is_bumpless(errs in proptest::collection::vec(-10f64..10.0, 1..50), u0 in -4.0f64..4.0,
+            kd in 0.0f64..0.5, on_error in proptest::bool::ANY) {
+            let on = if on_error { DerivativeOn::Error } else { DerivativeOn::Measurement };
+            let mut p = Pid::new(PidConfig::builder(0.002).gains(0.7, 3.0, kd).derivative_filter(0.01)
+                .derivative_on(on).limits(-5.0, 5.0).build().unwrap());
             let mut last = 0.0;
             for e in &errs { p.update(*e, 0.0); last = *e; }
             p.set_output(u0).unwrap();
@@ -437,13 +456,13 @@ mod tests {
         }
 
         #[test]
-        fn retune_is_bumpless(errs in proptest::collection::vec(-1f64..1.0, 1..50), kp in 0.0f64..5.0, ki in 0.0f64..5.0) {
-            let mut p = Pid::new(PidConfig::builder(0.002).gains(1.0, 1.0, 0.0)
+        fn retune_is_bumpless(errs in proptest::collection::vec(-1f64..1.0, 1..50), kp in 0.0f64..5.0, ki in 0.0f64..5.0, kd in 0.0f64..0.2) {
+            let mut p = Pid::new(PidConfig::builder(0.002).gains(1.0, 1.0, 0.05).derivative_filter(0.01)
                 .limits(-5.0, 5.0).build().unwrap());
             let mut last = 0.0;
             for e in &errs { p.update(*e, 0.0); last = *e; }
             let before = p.output();
-            p.retune(PidConfig::builder(0.002).gains(kp, ki, 0.0).limits(-5.0, 5.0).build().unwrap());
+            p.retune(PidConfig::builder(0.002).gains(kp, ki, kd).derivative_filter(0.01).limits(-5.0, 5.0).build().unwrap());
             let after = p.update(last, 0.0);
             prop_assert!((after - before).abs() < 1e-9);
         }

@@ -235,7 +235,7 @@ mod tests {
         assert_eq!(o.mass_flow(5e5, 5e5, 293.15, 1.0), 0.0);
         assert!(o.mass_flow(1e5, 7e5, 293.15, 1.0) < 0.0);
         // nominal flow check: 6 bar gauge in, 1 bar drop: about 700 l/min ANR
-        let q_anr = o.mass_flow(7e5, 6e5, 293.15, 1.0) / 1.185 * 60_000.0;
+        let q_anr = o.mass_flow(7.013e5, 6.013e5, 293.15, 1.0) / 1.185 * 60_000.0;
         assert!((q_anr - 700.0).abs() < 40.0, "{q_anr}");
     }
 

@@ -369,8 +369,12 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Rig<T, M, G> {
 
     /// Muscle forces (N) in `state`.
     pub fn muscle_forces(&self, state: &RigState<T>) -> MusclePair<T> {
+        self.forces_at(state, self.config.geometry.contractions(state[0]))
+    }
+
+    /// Muscle forces (N) for the pressures in `state` at contractions `q`.
+    fn forces_at(&self, state: &RigState<T>, q: MusclePair<T>) -> MusclePair<T> {
         let c = &self.config;
-        let q = c.geometry.contractions(state[0]);
         let atm = c.pneumatics.atmosphere;
         MusclePair {
             up: c.muscle.force(state[2] - atm, q.up),
@@ -452,7 +456,7 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Plant<T, 6> for Rig<T, M, 
         let (angle, velocity) = (x[0], x[1]);
         let q = c.geometry.contractions(angle);
         let q_rate = c.geometry.contraction_rates(angle, velocity);
-        let forces = self.muscle_forces(x);
+        let forces = self.forces_at(x, q);
         let accel = (c.arm.gravity_torque(angle)
             - c.geometry.lifting_torque(angle, forces)
             - c.arm.friction * velocity
@@ -549,18 +553,21 @@ impl<T: Real> Sensors<T> {
         ((z >> 11) as f64 + 1.0) / (1u64 << 53) as f64
     }
 
-    /// Standard normal sample (Box-Muller).
-    fn next_normal(&mut self) -> T {
+    /// Two independent standard normal samples (Box-Muller).
+    fn next_normal_pair(&mut self) -> (T, T) {
         let u1 = T::lit(self.next_uniform());
         let u2 = T::lit(self.next_uniform());
-        (T::lit(-2.0) * u1.ln()).sqrt() * (T::two_pi() * u2).cos()
+        let radius = (T::lit(-2.0) * u1.ln()).sqrt();
+        let (s, c) = (T::two_pi() * u2).sin_cos();
+        (radius * c, radius * s)
     }
 
     /// A reading of `truth`.
     pub fn read(&mut self, truth: &Measurements<T>) -> Measurements<T> {
         let noise = self.config.pressure_noise;
         let (n_up, n_down) = if noise > T::zero() {
-            (self.next_normal() * noise, self.next_normal() * noise)
+            let (a, b) = self.next_normal_pair();
+            (a * noise, b * noise)
         } else {
             (T::zero(), T::zero())
         };

@@ -2,7 +2,9 @@
 //! limit, so one block gives steps (infinite slope), ramps and sequences.
 //!
 //! At tick `k` (time `t_k = k Ts`) the target is the last entry whose time
-//! is `<= t_k` (the initial value before the first), and the output moves
+//! is `<= t_k` (the initial value before the first; a time within 1 ppm of
+//! a tick counts as that tick, so 0.7 s at 2 ms is tick 350 exactly in f32
+//! and f64 alike), and the output moves
 //! toward it by at most `slope Ts`:
 //! `r_k = r_{k-1} + clamp(target(t_k) - r_{k-1}, -slope Ts, slope Ts)`,
 //! with `r_{-1}` the initial value. Seed 000 Fig. 8 is one target 10 deg
@@ -18,8 +20,10 @@ pub struct Setpoint<T, const N: usize> {
     initial: T,
     slope: T,
     ts: T,
-    times: [T; N],
+    /// Tick at which each target takes effect.
+    switch_ticks: [u64; N],
     targets: [T; N],
+    last_time: T,
     len: usize,
     // state
     value: T,
@@ -35,8 +39,9 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
             initial: finite("initial", initial)?,
             slope: T::lit(f64::INFINITY),
             ts: positive("ts", ts)?,
-            times: [T::zero(); N],
+            switch_ticks: [0; N],
             targets: [T::zero(); N],
+            last_time: T::zero(),
             len: 0,
             value: initial,
             tick: 0,
@@ -60,15 +65,25 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
     pub fn then_at(mut self, time: T, target: T) -> Result<Self, Error> {
         non_negative("time", time)?;
         finite("target", target)?;
-        if let Some(i) = self.len.checked_sub(1) {
-            if self.times.get(i).is_some_and(|&last| time < last) {
-                return Err(Error::Inconsistent("time"));
-            }
+        if self.len > 0 && time < self.last_time {
+            return Err(Error::Inconsistent("time"));
         }
-        match (self.times.get_mut(self.len), self.targets.get_mut(self.len)) {
-            (Some(t), Some(v)) => {
-                *t = time;
+        let ticks = time / self.ts;
+        let nearest = ticks.round();
+        let tick = if (ticks - nearest).abs() <= T::lit(1e-6) * nearest.max(T::one()) {
+            nearest
+        } else {
+            ticks.ceil()
+        };
+        match (
+            self.switch_ticks.get_mut(self.len),
+            self.targets.get_mut(self.len),
+        ) {
+            (Some(k), Some(v)) => {
+                // Saturating float-to-int cast: absurdly late targets never fire.
+                *k = tick.as_f64() as u64;
                 *v = target;
+                self.last_time = time;
                 self.len += 1;
                 Ok(self)
             }
@@ -78,8 +93,12 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
 
     /// The next sample.
     pub fn next_value(&mut self) -> T {
-        let t = T::lit(self.tick as f64) * self.ts;
-        while self.next < self.len && self.times.get(self.next).is_some_and(|&ti| ti <= t) {
+        while self.next < self.len
+            && self
+                .switch_ticks
+                .get(self.next)
+                .is_some_and(|&k| k <= self.tick)
+        {
             self.next += 1;
         }
         let target = match self.next.checked_sub(1) {
@@ -136,6 +155,25 @@ mod tests {
             .unwrap();
         let v: Vec<f32> = (0..5).map(|_| s.next_value()).collect();
         assert_eq!(v, vec![0.0, 0.0, 2.0, -1.0, -1.0]);
+    }
+
+    #[test]
+    fn switch_times_land_on_their_tick_in_f32_and_f64() {
+        for time in [0.7, 1.3, 2.2, 0.1] {
+            let k = (time / 0.002f64).round() as usize;
+            let mut a: Setpoint<f64, 1> = Setpoint::new(0.0, 0.002)
+                .unwrap()
+                .then_at(time, 1.0)
+                .unwrap();
+            let mut b: Setpoint<f32, 1> = Setpoint::new(0.0, 0.002)
+                .unwrap()
+                .then_at(time as f32, 1.0)
+                .unwrap();
+            let va: Vec<f64> = (0..=k).map(|_| a.next_value()).collect();
+            let vb: Vec<f32> = (0..=k).map(|_| b.next_value()).collect();
+            assert_eq!((va[k - 1], va[k]), (0.0, 1.0), "f64 at {time}");
+            assert_eq!((vb[k - 1], vb[k]), (0.0, 1.0), "f32 at {time}");
+        }
     }
 
     #[test]
