@@ -1,0 +1,61 @@
+"""Shared fixtures: the kernel (``pam``) and the numpy references side by side.
+
+``pam`` is imported as installed (``make build`` / ``maturin develop``);
+if it is not installed but a built extension sits in ``python/pam``, that
+copy is used, so the suite also runs straight from a checkout.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+import sys
+
+import pytest
+from hypothesis import HealthCheck, settings
+
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+try:
+    import pam  # noqa: F401
+except ImportError:  # pragma: no cover - depends on how the package was built
+    sys.path.insert(0, str(HERE.parent / "python"))
+    import pam  # noqa: F401
+
+import reference as ref  # noqa: E402
+
+settings.register_profile(
+    "pam",
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+    derandomize=False,
+)
+settings.load_profile("pam")
+
+#: Keys of ``pam.Rig().parameters()`` that the reference does not take as
+#: model inputs (derived or documented constants, checked separately).
+DERIVED_KEYS = {"inertia", "linearise_above_ratio", "braid_angle", "gravity"}
+
+
+def params_from_pam(p: dict) -> dict:
+    """Maps the binding's ``Rig.parameters()`` to :func:`reference.default_rig_params`
+    names. The binding reports ``gravity`` already zeroed for the horizontal
+    plane and ``braid_angle`` in radians."""
+    out = {k: float(v) for k, v in p.items() if k not in DERIVED_KEYS}
+    out["gravity"] = float(p["gravity"])
+    out["vertical"] = True
+    out["braid_angle_deg"] = math.degrees(p["braid_angle"])
+    return ref.default_rig_params(**out)
+
+
+def ref_rig(rig) -> ref.RigRef:
+    """The reference rig built from a ``pam.Rig``'s own parameters."""
+    return ref.RigRef(params_from_pam(rig.parameters()), pam.DMSP20_FORCE_D, pam.DMSP20_FORCE_PHI)
+
+
+@pytest.fixture(scope="session")
+def rig_pair():
+    """(pam.Rig(), reference rig) for the default 3 kg seed 000 set-up."""
+    rig = pam.Rig()
+    return rig, ref_rig(rig)

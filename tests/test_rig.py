@@ -1,0 +1,259 @@
+"""The seed 000 rig: parameters, derivatives, one RK4 step, equilibrium and
+energy, kernel vs numpy reference."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import pam
+import reference as ref
+from conftest import params_from_pam, ref_rig
+
+finite = dict(allow_nan=False, allow_infinity=False)
+
+#: Per-component absolute floors for comparing derivatives
+#: [rad/s, rad/s^2, Pa/s, Pa/s, 1/s, 1/s]: pressure rates reach ~1e7 Pa/s
+#: and are differences of fill and exhaust flows; the reference evaluates
+#: eq. (15) in polar form, so the acceleration differs by rounding.
+DERIV_ATOL = np.array([1e-12, 1e-9, 1e-4, 1e-4, 1e-9, 1e-9])
+RTOL = 1e-9
+
+
+# ---------------------------------------------------------------------------
+# strategies
+
+rig_kwargs = st.fixed_dictionaries(
+    {},
+    optional=dict(
+        tip_mass=st.floats(0.0, 8.0, **finite),
+        plane=st.sampled_from(["vertical", "horizontal"]),
+        friction=st.floats(0.0, 3.0, **finite),
+        arm_mass=st.floats(0.2, 3.0, **finite),
+        arm_length=st.floats(0.2, 0.8, **finite),
+        arm_width=st.floats(0.01, 0.1, **finite),
+        stop_stiffness=st.floats(1e3, 1e5, **finite),
+        stop_damping=st.floats(0.0, 500.0, **finite),
+        contact_radius=st.floats(0.1, 0.5, **finite),
+        supply_bar=st.floats(3.0, 10.0, **finite),
+        polytropic=st.floats(1.0, 1.4, **finite),
+        dead_volume_cm3=st.floats(0.0, 30.0, **finite),
+        valve_conductance=st.floats(5e-9, 1e-7, **finite),
+        valve_critical_ratio=st.floats(0.1, 0.6, **finite),
+        spool_time_constant=st.floats(1e-3, 1e-2, **finite),
+        valve_dead_band=st.floats(0.0, 0.5, **finite),
+        valve_leak_fraction=st.floats(0.0, 0.05, **finite),
+    ),
+)
+
+
+@st.composite
+def states(draw):
+    """Anywhere in (and a little beyond) the 5..65 deg range, so the stops
+    engage; pressures from below atmosphere to above the rating."""
+    return np.array(
+        [
+            math.radians(draw(st.floats(0.0, 70.0, **finite))),
+            draw(st.floats(-6.0, 6.0, **finite)),
+            draw(st.floats(0.3e5, 8.5e5, **finite)),
+            draw(st.floats(0.3e5, 8.5e5, **finite)),
+            draw(st.floats(-1.0, 1.0, **finite)),
+            draw(st.floats(-1.0, 1.0, **finite)),
+        ]
+    )
+
+
+volts = st.floats(-1.0, 11.0, **finite)
+
+
+def assert_derivatives_close(got, want):
+    scale = np.maximum(np.abs(want), 1.0)
+    err = np.abs(np.asarray(got) - want)
+    ok = err <= RTOL * scale + DERIV_ATOL
+    assert ok.all(), f"got {got}\nwant {want}\nerr {err}"
+
+
+# ---------------------------------------------------------------------------
+# parameters
+
+
+def test_parameters_keys_and_seed000_defaults():
+    """Every number the binding reports is the SPEC §3 / docs default the
+    reference was written with (a drift in either shows up here)."""
+    p = pam.Rig().parameters()
+    mine = ref.default_rig_params()
+    mapped = params_from_pam(p)
+    assert set(mapped) == set(mine)
+    for k, v in mine.items():
+        assert mapped[k] == pytest.approx(v, rel=1e-12), k
+    assert p["linearise_above_ratio"] == ref.LINEAR_RATIO
+    assert p["inertia"] == pytest.approx(ref.RigRef(mine, pam.DMSP20_FORCE_D, pam.DMSP20_FORCE_PHI).inertia, rel=1e-14)
+
+
+@settings(max_examples=50)
+@given(rig_kwargs)
+def test_constructor_arguments_reach_the_model(kw):
+    rig = pam.Rig(**kw)
+    p = params_from_pam(rig.parameters())
+    conv = dict(
+        upper_stop_deg=("upper_stop", math.radians),
+        lower_stop_deg=("lower_stop", math.radians),
+        supply_bar=("supply", lambda b: b * 1e5),
+        dead_volume_cm3=("dead_volume", lambda v: v * 1e-6),
+    )
+    for k, v in kw.items():
+        if k == "plane":
+            assert p["gravity"] == (9.81 if v == "vertical" else 0.0)
+            continue
+        name, f = conv.get(k, (k, lambda x: x))
+        assert p[name] == pytest.approx(f(v), rel=1e-12), k
+    assert rig.inertia == pytest.approx(ref_rig(rig).inertia, rel=1e-13)
+
+
+# ---------------------------------------------------------------------------
+# derivatives and RK4
+
+
+@settings(max_examples=200)
+@given(rig_kwargs, states(), volts, volts)
+def test_derivatives_match_reference(kw, x, u_up, u_down):
+    rig = pam.Rig(**kw)
+    got = rig.derivatives(x, u_up, u_down)
+    want = ref_rig(rig).derivatives(x, u_up, u_down)
+    assert got.shape == (6,)
+    assert_derivatives_close(got, want)
+
+
+@settings(max_examples=100)
+@given(rig_kwargs, states(), volts, volts, st.floats(1e-6, 2e-4, **finite))
+def test_rk4_step_matches_reference(kw, x, u_up, u_down, dt):
+    rig = pam.Rig(**kw)
+    got = rig.rk4_step(x, u_up, u_down, dt)
+    want = ref_rig(rig).rk4_step(x, u_up, u_down, dt)
+    # the step adds dt * (derivative error) to identical states
+    atol = np.array([1e-12, 1e-12, 1e-5, 1e-5, 1e-12, 1e-12])
+    err = np.abs(got - want)
+    assert (err <= 1e-11 * np.maximum(np.abs(want), 1.0) + atol).all(), f"{got}\n{want}\n{err}"
+
+
+def test_rk4_step_many_substeps_track_reference(rig_pair):
+    """100 RK4 steps of 0.1 ms (ten control ticks' worth) with the valves
+    open in opposite directions: the two integrations stay together."""
+    rig, rr = rig_pair
+    x = k = np.array([math.radians(30), 0.0, 3.5e5, 4.0e5, 0.0, 0.0])
+    for _ in range(100):
+        x = rig.rk4_step(x, 7.5, 3.0, 1e-4)
+        k = rr.rk4_step(k, 7.5, 3.0, 1e-4)
+    np.testing.assert_allclose(x, k, rtol=1e-10, atol=1e-9)
+
+
+@settings(max_examples=50)
+@given(states())
+def test_gravity_contact_and_forces(x):
+    for plane in ("vertical", "horizontal"):
+        rig = pam.Rig(plane=plane, tip_mass=4.0)
+        rr = ref_rig(rig)
+        assert rig.gravity_torque(x[0]) == pytest.approx(rr.gravity_torque(x[0]), rel=1e-12, abs=1e-12)
+        assert rig.contact_force(x) == pytest.approx(rr.contact_force(x), rel=1e-12, abs=1e-9)
+        np.testing.assert_allclose(rig.muscle_forces(x), rr.muscle_forces(x), rtol=1e-9, atol=1e-8)
+    assert pam.Rig(plane="horizontal").gravity_torque(x[0]) == 0.0
+
+
+def test_spool_command_dead_band_and_saturation(rig_pair):
+    """Spool rate from rest = command / tau: zero inside the dead band,
+    full beyond 0 and 10 V."""
+    rig, rr = rig_pair
+    x = np.array([0.5, 0.0, 3e5, 3e5, 0.0, 0.0])
+    tau = rr.p["spool_time_constant"]
+    for u, want in [(5.0, 0.0), (5.04, 0.0), (4.96, 0.0), (10.0, 1.0), (20.0, 1.0), (0.0, -1.0), (-3.0, -1.0)]:
+        assert rig.derivatives(x, u, u)[4] * tau == pytest.approx(want, abs=1e-12)
+        assert rr.spool_command(u) == pytest.approx(want, abs=1e-12)
+
+
+# ---------------------------------------------------------------------------
+# equilibrium and energy
+
+
+@settings(max_examples=80)
+@given(
+    tip=st.floats(0.0, 8.0, **finite),
+    angle=st.floats(5.0, 65.0, **finite),
+    mean=st.floats(1.5, 4.5, **finite),
+)
+def test_equilibrium_gives_zero_acceleration_in_the_reference(tip, angle, mean):
+    rig = pam.Rig(tip_mass=tip)
+    rr = ref_rig(rig)
+    try:
+        x, dp_bar = rig.equilibrium(angle, mean)
+    except pam.PamError as e:
+        # the reference agrees that no dP in [-P0, P0] balances gravity
+        assert e.parameter in ("angle_deg", "mean_pressure_bar")
+        q_up, q_down = rr.contractions(math.radians(angle))
+        need = rr.gravity_torque(math.radians(angle))
+        r, p0 = rr.p["lever_radius"], mean * 1e5
+        f = lambda dp: r * (  # noqa: E731
+            ref.muscle_force_scalar(p0 - dp, q_up, rr.force_d, rr.force_phi)
+            - ref.muscle_force_scalar(p0 + dp, q_down, rr.force_d, rr.force_phi)
+        ) - need
+        assert f(-p0) < 0 or f(p0) > 0
+        return
+    atm = rr.p["atmosphere"]
+    assert x[0] == pytest.approx(math.radians(angle), rel=1e-15)
+    assert x[1] == 0.0 and x[4] == 0.0 and x[5] == 0.0
+    assert x[2] - atm == pytest.approx((mean - dp_bar) * 1e5, rel=1e-12)
+    assert x[3] - atm == pytest.approx((mean + dp_bar) * 1e5, rel=1e-12)
+    accel = rr.derivatives(x, 5.0, 5.0)[1]
+    # bisection to the last bit: the residual is rounding of ~30 N*m torques
+    assert abs(accel) < 1e-10, accel
+    _, dp_ref = rr.equilibrium(math.radians(angle), mean * 1e5)
+    assert dp_bar == pytest.approx(dp_ref / 1e5, rel=1e-9, abs=1e-12)
+
+
+def test_equilibrium_flagship_start(rig_pair):
+    rig, rr = rig_pair
+    x, dp = rig.equilibrium(30.0)
+    xr, dpr = rr.equilibrium(math.radians(30.0))
+    np.testing.assert_allclose(x, xr, rtol=1e-12)
+    assert dp == pytest.approx(dpr / 1e5, rel=1e-12)
+    assert abs(rr.derivatives(x, 5.0, 5.0)[1]) < 1e-12
+
+
+@settings(max_examples=100)
+@given(rig_kwargs, states())
+def test_mechanical_energy_matches_reference(kw, x):
+    rig = pam.Rig(**kw)
+    rr = ref_rig(rig)
+    assert rig.mechanical_energy(x) == pytest.approx(rr.mechanical_energy(x), rel=1e-12, abs=1e-12)
+
+
+@settings(max_examples=100)
+@given(rig_kwargs, states(), volts, volts)
+def test_energy_rate_is_the_power_of_the_non_conservative_torques(kw, x, u_up, u_down):
+    """dE/dt along the kernel's own derivatives = omega * (muscle lifting
+    torque against theta, friction, stops): gravity is conservative and the
+    kernel's potential energy is consistent with its gravity torque."""
+    rig = pam.Rig(**kw)
+    rr = ref_rig(rig)
+    dx = rig.derivatives(x, u_up, u_down)
+    h = 1e-5  # E depends on (theta, omega) only: quadratic in omega, smooth in theta
+    de_dt = (rig.mechanical_energy(x + h * dx) - rig.mechanical_energy(x - h * dx)) / (2 * h)
+    f_up, f_down = rig.muscle_forces(x)
+    upper, lower = rr.stop_pushes(x[0], x[1])
+    torque = -rr.p["lever_radius"] * (f_up - f_down) - rr.p["friction"] * x[1] + upper - lower
+    power = x[1] * torque
+    scale = abs(x[1]) * (abs(torque) + abs(rig.gravity_torque(x[0])) + 1.0) + 1e-3
+    assert de_dt == pytest.approx(power, abs=1e-6 * scale + 1e-8)
+
+
+@settings(max_examples=30)
+@given(st.floats(-3.0, 3.0, **finite), st.floats(0.0, 8.0, **finite))
+def test_gravity_torque_is_minus_the_potential_gradient(theta, tip):
+    rig = pam.Rig(tip_mass=tip)
+    h = 1e-6
+    x = lambda a: np.array([a, 0.0, 1e5, 1e5, 0.0, 0.0])  # noqa: E731
+    grad = (rig.mechanical_energy(x(theta + h)) - rig.mechanical_energy(x(theta - h))) / (2 * h)
+    assert rig.gravity_torque(theta) == pytest.approx(-grad, abs=1e-6)
