@@ -203,13 +203,11 @@ def test_simulate_parameters_are_named(kwargs, parameter):
     [dict(encoder_pulses_per_turn=-1), dict(seed=-1)],
     ids=["encoder_pulses_per_turn=-1", "seed=-1"],
 )
-@pytest.mark.xfail(strict=True, raises=OverflowError, reason="binding: a negative int for a u32/u64 argument raises OverflowError, not PamError")
 def test_simulate_negative_integers(kwargs):
     with pytest.raises(ValueError):
         _sim(**kwargs)
 
 
-@pytest.mark.xfail(strict=True, reason="kernel: Simulator::substeps has no upper bound, a tiny positive plant_dt runs ~forever")
 def test_simulate_tiny_plant_dt_is_rejected_not_run():
     code = textwrap.dedent(
         """
@@ -433,14 +431,40 @@ def test_fuzz_rig_calls(state, u_up, u_down, dt, angle, mean):
 )
 def test_fuzz_pure_functions(a, b, opening, conductance, ratio, temperature):
     n = min(len(a), len(b))
-    check(pam.muscle_force, a[:n], b[:n])
-    check(pam.muscle_volume, a, rest_length=opening, allowed={"rest_length"})
-    check(pam.muscle_volume, a)
+    check(pam.muscle_force, a[:n], b[:n], allowed={"pressure_pa", "contraction"})
+    check(pam.muscle_volume, a, rest_length=opening, allowed={"rest_length", "contraction"})
+    check(pam.muscle_volume, a, allowed={"contraction"})
     check(pam.valve_mass_flow, a[:n], b[:n], opening, conductance=conductance, critical_ratio=ratio,
-          temperature=temperature, allowed={"opening", "conductance", "critical_ratio", "temperature"})
-    check(pam.valve_mass_flow, a[:n], b[:n])
-    # element-wise functions never fail on finite or non-finite values
-    assert pam.muscle_force(a[:n], b[:n]).shape == (n,)
+          temperature=temperature,
+          allowed={"opening", "conductance", "critical_ratio", "temperature", "p_from_pa", "p_to_pa"})
+    check(pam.valve_mass_flow, a[:n], b[:n], allowed={"p_from_pa", "p_to_pa"})
+    # element-wise functions work on any finite values and refuse the rest
+    if np.all(np.isfinite(a[:n])) and np.all(np.isfinite(b[:n])):
+        assert pam.muscle_force(a[:n], b[:n]).shape == (n,)
+
+
+@pytest.mark.parametrize(
+    "call, parameter",
+    [
+        (lambda: pam.muscle_force([3e5, NAN], [0.1, 0.1]), "pressure_pa"),
+        (lambda: pam.muscle_force([3e5], [INF]), "contraction"),
+        (lambda: pam.muscle_volume([NAN]), "contraction"),
+        (lambda: pam.valve_mass_flow([-INF], [1e5]), "p_from_pa"),
+        (lambda: pam.valve_mass_flow([7e5], [NAN]), "p_to_pa"),
+        (lambda: pam.muscle_force([3e5, 2e5], [0.1]), "contraction"),
+    ],
+)
+def test_element_wise_functions_refuse_non_finite_input(call, parameter):
+    with pytest.raises(pam.PamError) as info:
+        call()
+    assert info.value.parameter == parameter
+
+
+def test_element_wise_functions_keep_the_shape():
+    assert pam.muscle_force(3e5, 0.1).shape == ()
+    grid = pam.muscle_force(np.full((2, 3), 3e5), np.full((2, 3), 0.1))
+    assert grid.shape == (2, 3)
+    np.testing.assert_allclose(grid, pam.muscle_force([3e5], [0.1])[0])
 
 
 @settings(max_examples=200)
@@ -463,7 +487,7 @@ plant_dt = st.one_of(st.sampled_from([0.0, -1e-4, NAN, INF, -INF, 1e300, 1e-4, 2
 )
 def test_fuzz_simulate(duration, dt, initial, noise, tip, pulses, seed):
     """Durations are kept short (a valid long one just runs) and plant_dt
-    away from tiny positive values (see the xfail above)."""
+    away from tiny positive values (test_simulate_tiny_plant_dt_is_rejected_not_run covers those)."""
     rig = check(pam.Rig, tip_mass=tip, allowed={"tip_mass"})
     if rig is None:
         return

@@ -166,6 +166,9 @@ impl<T: Real> PidBuilder<T> {
         if c.out_max.is_nan() {
             return Err(Error::NonFinite("out_max"));
         }
+        if c.out_max == T::lit(f64::NEG_INFINITY) {
+            return Err(Error::Inconsistent("out_max"));
+        }
         if c.out_min >= c.out_max {
             return Err(Error::Inconsistent("out_min"));
         }

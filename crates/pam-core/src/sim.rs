@@ -126,6 +126,11 @@ pub struct Simulator<T, M, G> {
 /// Default plant integration step (s): 0.1 ms.
 pub const DEFAULT_PLANT_DT: f64 = 1e-4;
 
+/// Most plant steps per control tick: far finer than any stiffness here
+/// needs, and a bound that keeps a mistyped `plant_dt` from running for
+/// hours.
+pub const MAX_SUBSTEPS: usize = 10_000;
+
 impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Simulator<T, M, G> {
     /// A simulator stepping the plant every `plant_dt` seconds.
     pub fn new(rig: Rig<T, M, G>, sensors: Sensors<T>, plant_dt: T) -> Result<Self, Error> {
@@ -142,10 +147,13 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Simulator<T, M, G> {
     }
 
     /// Plant steps per control tick; `ts` must be a whole multiple of
-    /// `plant_dt` (to one part in 10^4).
+    /// `plant_dt` (to one part in 10^4), at most [`MAX_SUBSTEPS`] of them.
     pub fn substeps(&self, ts: T) -> Result<usize, Error> {
         let ratio = ts / self.plant_dt;
         let n = ratio.round();
+        if n > T::lit(MAX_SUBSTEPS as f64) {
+            return Err(Error::OutOfRange("plant_dt"));
+        }
         if n < T::one() || (ratio - n).abs() > T::lit(1e-4) * n {
             return Err(Error::Inconsistent("plant_dt"));
         }
@@ -303,6 +311,12 @@ mod tests {
                 .unwrap()
                 .substeps(0.002),
             Err(Error::Inconsistent("plant_dt"))
+        );
+        assert_eq!(
+            Simulator::new(rig, Sensors::new(SensorConfig::seed000()).unwrap(), 1e-300)
+                .unwrap()
+                .substeps(0.002),
+            Err(Error::OutOfRange("plant_dt"))
         );
     }
 }

@@ -5,7 +5,8 @@
 //! `pam.PamError` (a `ValueError`) through one `From` impl, with the
 //! offending parameter in `.parameter`.
 
-use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
+use numpy::ndarray::{ArrayD, Zip};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayDyn, PyArrayLike1, PyArrayLikeDyn};
 use pam_core::cascade::{CascadeConfig, CascadePositionLoop};
 use pam_core::integrate::{rk4_step, Plant};
 use pam_core::muscle::{
@@ -52,6 +53,15 @@ impl From<KernelError> for PyErr {
 
 type KResult<T> = Result<T, KernelError>;
 
+/// The Python spelling of a latched loop fault.
+fn fault_name(fault: Fault) -> &'static str {
+    match fault {
+        Fault::NonFiniteMeasurement => "non_finite_measurement",
+        Fault::NonFiniteSetpoint => "non_finite_setpoint",
+        Fault::NonFiniteCommand => "non_finite_command",
+    }
+}
+
 fn bad(parameter: &'static str, what: &str) -> PyErr {
     let err = PamError::new_err(format!("`{parameter}` {what}"));
     Python::attach(|py| {
@@ -61,6 +71,8 @@ fn bad(parameter: &'static str, what: &str) -> PyErr {
 }
 
 const PA_PER_BAR: f64 = 1e5;
+/// Longest run `simulate` allocates for (12 signals of 8 bytes per tick).
+const MAX_TICKS: f64 = 5.0e6;
 /// Fixed capacity of a Python-built set-point sequence.
 const SETPOINT_CAPACITY: usize = 32;
 
@@ -87,26 +99,53 @@ fn derivative_on(parameter: &'static str, name: &str) -> PyResult<DerivativeOn> 
     }
 }
 
+/// Checks that every element is finite, naming `parameter` otherwise.
+fn all_finite(parameter: &'static str, values: &ArrayD<f64>) -> PyResult<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(bad(parameter, "must be finite (got NaN or infinity)"))
+    }
+}
+
+/// Applies `f` element-wise to two arrays of one shape.
+fn elementwise<'py>(
+    py: Python<'py>,
+    names: (&'static str, &'static str),
+    a: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    b: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    f: impl Fn(f64, f64) -> f64,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let (a, b) = (a.as_array().to_owned(), b.as_array().to_owned());
+    all_finite(names.0, &a)?;
+    all_finite(names.1, &b)?;
+    if a.shape() != b.shape() {
+        return Err(bad(
+            names.1,
+            "must have the same shape as the first argument",
+        ));
+    }
+    Ok(Zip::from(&a)
+        .and(&b)
+        .map_collect(|&x, &y| f(x, y))
+        .into_pyarray(py))
+}
+
 /// DMSP-20 muscle force (N) by seed 000 eq. (2)-(3), element-wise.
 #[pyfunction]
 fn muscle_force<'py>(
     py: Python<'py>,
-    pressure_pa: PyArrayLike1<'py, f64, AllowTypeChange>,
-    contraction: PyArrayLike1<'py, f64, AllowTypeChange>,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let (p, q) = (pressure_pa.as_array(), contraction.as_array());
-    if p.len() != q.len() {
-        return Err(bad(
-            "contraction",
-            "must have as many entries as pressure_pa",
-        ));
-    }
+    pressure_pa: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    contraction: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let m = Dmsp20::<f64>::new(0.2).map_err(KernelError)?;
-    Ok(p.iter()
-        .zip(q.iter())
-        .map(|(&p, &q)| m.force(p, q))
-        .collect::<Vec<_>>()
-        .into_pyarray(py))
+    elementwise(
+        py,
+        ("pressure_pa", "contraction"),
+        pressure_pa,
+        contraction,
+        |p, q| m.force(p, q),
+    )
 }
 
 /// DMSP-20 inner volume (m^3) by the braid model, element-wise.
@@ -114,16 +153,13 @@ fn muscle_force<'py>(
 #[pyo3(signature = (contraction, rest_length = 0.2))]
 fn muscle_volume<'py>(
     py: Python<'py>,
-    contraction: PyArrayLike1<'py, f64, AllowTypeChange>,
+    contraction: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
     rest_length: f64,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let m = Dmsp20::<f64>::new(rest_length).map_err(KernelError)?;
-    Ok(contraction
-        .as_array()
-        .iter()
-        .map(|&q| m.volume(q))
-        .collect::<Vec<_>>()
-        .into_pyarray(py))
+    let q = contraction.as_array().to_owned();
+    all_finite("contraction", &q)?;
+    Ok(q.mapv(|q| m.volume(q)).into_pyarray(py))
 }
 
 /// ISO 6358 mass flow (kg/s) from `p_from_pa` to `p_to_pa` (absolute).
@@ -131,25 +167,23 @@ fn muscle_volume<'py>(
 #[pyo3(signature = (p_from_pa, p_to_pa, opening = 1.0, *, conductance = 2.7e-8, critical_ratio = 0.3, temperature = 293.15))]
 fn valve_mass_flow<'py>(
     py: Python<'py>,
-    p_from_pa: PyArrayLike1<'py, f64, AllowTypeChange>,
-    p_to_pa: PyArrayLike1<'py, f64, AllowTypeChange>,
+    p_from_pa: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
+    p_to_pa: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
     opening: f64,
     conductance: f64,
     critical_ratio: f64,
     temperature: f64,
-) -> PyResult<Bound<'py, PyArray1<f64>>> {
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let o = Iso6358::new(conductance, critical_ratio).map_err(KernelError)?;
     pam_core::error::in_range("opening", opening, 0.0, 1.0).map_err(KernelError)?;
     pam_core::error::positive("temperature", temperature).map_err(KernelError)?;
-    let (a, b) = (p_from_pa.as_array(), p_to_pa.as_array());
-    if a.len() != b.len() {
-        return Err(bad("p_to_pa", "must have as many entries as p_from_pa"));
-    }
-    Ok(a.iter()
-        .zip(b.iter())
-        .map(|(&pu, &pd)| o.mass_flow(pu, pd, temperature, opening))
-        .collect::<Vec<_>>()
-        .into_pyarray(py))
+    elementwise(
+        py,
+        ("p_from_pa", "p_to_pa"),
+        p_from_pa,
+        p_to_pa,
+        |pu, pd| o.mass_flow(pu, pd, temperature, opening),
+    )
 }
 
 /// A discrete PID (see pam-core's `pid` module for the exact update).
@@ -176,6 +210,7 @@ impl PyPid {
         anti_windup: &str,
         tracking_gain: f64,
     ) -> PyResult<Self> {
+        pam_core::error::positive("tracking_gain", tracking_gain).map_err(KernelError)?;
         let scheme = match anti_windup {
             "clamping" => AntiWindup::Clamping,
             "back_calculation" => AntiWindup::BackCalculation { tracking_gain },
@@ -579,11 +614,7 @@ impl PyCascadeLoop {
     /// The latched fault, or None.
     #[getter]
     fn fault(&self) -> Option<&'static str> {
-        self.inner.fault().map(|f| match f {
-            Fault::NonFiniteMeasurement => "non_finite_measurement",
-            Fault::NonFiniteSetpoint => "non_finite_setpoint",
-            Fault::NonFiniteCommand => "non_finite_command",
-        })
+        self.inner.fault().map(fault_name)
     }
 
     /// One tick: set-point and readings in degrees and bar (gauge).
@@ -671,16 +702,26 @@ fn simulate<'py>(
     duration: f64,
     plant_dt: f64,
     initial_angle_deg: Option<f64>,
-    encoder_pulses_per_turn: u32,
+    encoder_pulses_per_turn: i64,
     pressure_noise_bar: f64,
-    seed: u64,
+    seed: i64,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let encoder_pulses_per_turn = u32::try_from(encoder_pulses_per_turn)
+        .ok()
+        .filter(|&n| n > 0)
+        .ok_or_else(|| {
+            bad(
+                "encoder_pulses_per_turn",
+                "must be a whole number from 1 to 2**32 - 1",
+            )
+        })?;
+    let seed = u64::try_from(seed).map_err(|_| bad("seed", "must not be negative"))?;
     let ts = r#loop.config.ts;
     let ticks = pam_core::error::positive("duration", duration).map_err(KernelError)? / ts;
-    if ticks > 5.0e7 {
+    if ticks > MAX_TICKS {
         return Err(bad(
             "duration",
-            "is too long for one run (more than 5e7 ticks)",
+            "is too long for one run (more than 5e6 ticks); split it",
         ));
     }
     let ticks = ticks.round().max(1.0) as usize;
@@ -755,7 +796,7 @@ fn simulate<'py>(
     for (name, buf) in names.into_iter().zip(bufs) {
         out.set_item(name, buf.into_pyarray(py))?;
     }
-    out.set_item("fault", control.fault().map(|f| format!("{f:?}")))?;
+    out.set_item("fault", control.fault().map(fault_name))?;
     Ok(out)
 }
 
