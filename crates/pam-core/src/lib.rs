@@ -22,6 +22,7 @@
 
 pub mod cascade;
 pub mod error;
+pub mod identify;
 pub mod integrate;
 pub mod muscle;
 pub mod pid;
