@@ -35,9 +35,16 @@ impl<T: Real> PositionStage<T> {
 impl<T: Real> Stage<T> for PositionStage<T> {
     type In = T;
     type Out = T;
+    /// A set-point or angle that overflows in degrees yields NaN, which the
+    /// [`ControlLoop`] gate latches as a non-finite command (the PID itself
+    /// would only hold its output).
     fn step(&mut self, setpoint: T, meas: &Measurements<T>) -> T {
         let deg = T::lit(DEG_PER_RAD);
-        self.pid.update(setpoint * deg, meas.angle * deg) * T::lit(PA_PER_BAR)
+        let (r, y) = (setpoint * deg, meas.angle * deg);
+        if !(r.is_finite() && y.is_finite()) {
+            return T::lit(f64::NAN);
+        }
+        self.pid.update(r, y) * T::lit(PA_PER_BAR)
     }
     fn reset(&mut self) {
         self.pid.reset();
@@ -320,6 +327,16 @@ mod tests {
         assert_eq!(l.fault(), None);
         assert_eq!(l.tick(f32::INFINITY, &meas(30.0, 3.0, 3.0)).valve.down, 5.0);
         assert_eq!(l.fault(), Some(Fault::NonFiniteSetpoint));
+    }
+
+    #[test]
+    fn overflowing_angle_latches_a_command_fault() {
+        let mut l = CascadeConfig::<f32>::seed000().build().unwrap();
+        let mut m = meas::<f32>(30.0, 3.0, 3.0);
+        m.angle = 1e38;
+        let a = l.tick(0.5, &m);
+        assert_eq!(a.valve, MusclePair { up: 5.0, down: 5.0 });
+        assert_eq!(l.fault(), Some(Fault::NonFiniteCommand));
     }
 
     #[test]
