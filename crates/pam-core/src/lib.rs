@@ -21,13 +21,16 @@
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
 pub mod cascade;
+pub mod diophantine;
 pub mod error;
+pub mod freq;
 pub mod identify;
 pub mod integrate;
 pub mod muscle;
 pub mod pid;
 pub mod pipeline;
 pub mod pneumatics;
+pub mod poly;
 pub mod real;
 pub mod rig;
 pub mod setpoint;

@@ -1,0 +1,685 @@
+//! Pole placement: the Diophantine (Bezout) equation `A F + B G = T` in
+//! `z^-1`, solved without allocation.
+//!
+//! Seed 002 (Caldwell et al. 1995) designs its controller
+//! `u = (H r - G y) / ((1 - z^-1) F)` (Fig. 5, eq. 12-15) from
+//!
+//! ```text
+//! (1 - z^-1) A(z^-1) F(z^-1) + B(z^-1) G(z^-1) = Td(z^-1)          eq. (17)
+//! ```
+//!
+//! Here `A` is *whatever multiplies `F`*: for seed 002 the caller passes
+//! `(1 - z^-1) A`, the integrator included ([`Poly::difference`] times the
+//! model's `A`). `B` carries its pure delay as leading zero coefficients
+//! (seed 002: `B = z^-3 (b_0 + b_1 z^-1 + b_2 z^-2)` is the degree-5
+//! polynomial `[0, 0, 0, b_0, b_1, b_2]`), so the delay enters the Sylvester
+//! system through `B`'s nominal degree and needs no special case.
+//!
+//! **Minimum-order solution** ([`Diophantine::min_order`], seed 002 eq.
+//! 18-19). With `na = deg A`, `nb = deg B` (nominal degrees, see
+//! [`crate::poly`]) and `nt` the degree of `T`'s last non-zero coefficient:
+//!
+//! ```text
+//! deg G = na - 1,     deg F = max(nb, nt + 1 - na) - 1
+//! ```
+//!
+//! which for `nt < na + nb` is the classical `deg F = nb - 1` (Astrom &
+//! Wittenmark, *Computer-Controlled Systems*, 3rd ed., section 10.3). The
+//! coefficients of `A F + B G` are linear in the `(nf + 1) + na` unknowns,
+//! as many as there are equations: the Sylvester matrix
+//!
+//! ```text
+//! column j       (j <= nf):  A shifted down by j rows     (multiplies f_j)
+//! column nf+1+j  (j <  na):  B shifted down by j rows     (multiplies g_j)
+//! ```
+//!
+//! It is regular exactly when `A` and `B` are coprime (no common z-plane
+//! root; a common `z^-1` factor of both counts as one). The system is
+//! stored in a fixed [`SYLVESTER_CAPACITY`]-square nalgebra matrix, the
+//! unused block set to the identity, its `F` and `G` columns scaled by
+//! `1 / max|a_i|` and `1 / max|b_i|` (seed 002's `B` is 100 times smaller
+//! than its `A`), and solved by LU with full pivoting. A pivot below
+//! `16 eps` times the largest one means "not coprime" and is reported as
+//! `Inconsistent("b")` rather than returned as a meaningless huge solution.
+//!
+//! **High-order family** ([`Diophantine::high_order`], seed 002 eq. 20-23).
+//! Every `F = F0 + B P`, `G = G0 - A P` solves the same equation. For a
+//! chosen `np`, `P = p_0 + ... + p_np z^-np` is the linear least-squares
+//! solution minimising the sum of squares of `G`'s coefficients,
+//! `|| G0 - conv(A) p ||^2`, which the paper (citing Mustafa &
+//! Medrano-Cerda 1989) uses to lower the loop gain at high frequency. It is
+//! solved by Householder QR of the `(na + np + 1) x (np + 1)` convolution
+//! matrix (again in a fixed, identity-padded nalgebra matrix), not by the
+//! normal equations, whose condition number the integrator's unit-circle
+//! root would square.
+//!
+//! **H** ([`Solution::h`], eq. 15 and 24) is `G(1)`; because the left
+//! factor `(1 - z^-1)` vanishes at `z = 1`, `B(1) G(1) = T(1)` for every
+//! member of the family, which gives the closed loop unit static gain.
+
+use crate::error::Error;
+use crate::poly::Poly;
+use crate::real::Real;
+use nalgebra::{SMatrix, SVector};
+
+/// Largest Sylvester system (`deg F + 1 + deg A` unknowns) and largest
+/// high-order `np + 1` the solver handles. Seed 002 needs 9 (`(1 - z^-1) A`
+/// of degree 4, `B` of degree 5); the fixed 16 x 16 matrix costs 2 KiB at
+/// `f64`, 1 KiB at `f32`.
+pub const SYLVESTER_CAPACITY: usize = 16;
+
+const S: usize = SYLVESTER_CAPACITY;
+/// Rows of the padded least-squares matrix of the high-order step.
+const LS_ROWS: usize = 2 * S;
+
+/// A solution `(F, G)` of `A F + B G = T`.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Solution<T, const N: usize> {
+    /// `F(z^-1)` (seed 002 eq. 13), the polynomial that multiplies `A`.
+    pub f: Poly<T, N>,
+    /// `G(z^-1)` (seed 002 eq. 14), the feedback polynomial.
+    pub g: Poly<T, N>,
+}
+
+impl<T: Real, const N: usize> Solution<T, N> {
+    /// `H = G(1)` (seed 002 eq. 15): the reference gain that gives the
+    /// closed loop `H B / T` unit static gain.
+    pub fn h(&self) -> T {
+        self.g.eval_at_one()
+    }
+}
+
+/// The validated equation `A F + B G = T`. Build with
+/// [`Diophantine::new`]; solving never changes it.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct Diophantine<T, const N: usize> {
+    a: Poly<T, N>,
+    b: Poly<T, N>,
+    t: Poly<T, N>,
+    /// Number of coefficients of the minimum-order `F`.
+    f_len: usize,
+}
+
+impl<T: Real, const N: usize> Diophantine<T, N> {
+    /// Checks and stores `A` (the factor of `F`; for seed 002 pass
+    /// `(1 - z^-1) A`), `B` (with its delay as leading zeros) and `T`.
+    ///
+    /// Errors: `NonFinite("a" | "b" | "t")`; `Inconsistent("a" | "b")` for a
+    /// zero polynomial; `CapacityExceeded("f")` if the minimum-order `F`
+    /// does not fit in `N` coefficients; `CapacityExceeded("sylvester")` if
+    /// the system has more than [`SYLVESTER_CAPACITY`] unknowns.
+    pub fn new(a: Poly<T, N>, b: Poly<T, N>, t: Poly<T, N>) -> Result<Self, Error> {
+        for (p, name) in [(&a, "a"), (&b, "b"), (&t, "t")] {
+            if !p.is_finite() {
+                return Err(Error::NonFinite(name));
+            }
+        }
+        if a.is_zero() {
+            return Err(Error::Inconsistent("a"));
+        }
+        if b.is_zero() {
+            return Err(Error::Inconsistent("b"));
+        }
+        let na = a.degree();
+        let nt = t.trimmed().degree();
+        let f_len = b.degree().max((nt + 1).saturating_sub(na));
+        if f_len > N {
+            return Err(Error::CapacityExceeded("f"));
+        }
+        if f_len + na > S {
+            return Err(Error::CapacityExceeded("sylvester"));
+        }
+        Ok(Self { a, b, t, f_len })
+    }
+
+    /// `A`, the polynomial multiplying `F`.
+    pub fn a(&self) -> &Poly<T, N> {
+        &self.a
+    }
+
+    /// `B`, the polynomial multiplying `G`.
+    pub fn b(&self) -> &Poly<T, N> {
+        &self.b
+    }
+
+    /// `T`, the desired characteristic polynomial.
+    pub fn t(&self) -> &Poly<T, N> {
+        &self.t
+    }
+
+    /// Size of the Sylvester system: `deg F + 1 + deg A` unknowns.
+    pub fn unknowns(&self) -> usize {
+        self.f_len + self.a.degree()
+    }
+
+    /// The minimum-order solution (module docs): `deg G = deg A - 1`,
+    /// `deg F = max(deg B, deg T + 1 - deg A) - 1`.
+    ///
+    /// Errors: `Inconsistent("b")` if `A` and `B` are not coprime (to
+    /// working precision); `NonFinite("f" | "g")` if the solution
+    /// overflowed.
+    pub fn min_order(&self) -> Result<Solution<T, N>, Error> {
+        let na = self.a.degree();
+        let f_len = self.f_len;
+        let n = f_len + na;
+        let sa = max_abs(self.a.coeffs());
+        let sb = max_abs(self.b.coeffs());
+        let mut m = SMatrix::<T, S, S>::zeros();
+        for j in 0..f_len {
+            for (i, c) in self.a.coeffs().iter().enumerate() {
+                if let Some(x) = m.get_mut((i + j, j)) {
+                    *x = *c / sa;
+                }
+            }
+        }
+        for j in 0..na {
+            for (i, c) in self.b.coeffs().iter().enumerate() {
+                if let Some(x) = m.get_mut((i + j, f_len + j)) {
+                    *x = *c / sb;
+                }
+            }
+        }
+        for i in n..S {
+            if let Some(x) = m.get_mut((i, i)) {
+                *x = T::one();
+            }
+        }
+        let mut rhs = SVector::<T, S>::zeros();
+        for (k, c) in self.t.trimmed().coeffs().iter().enumerate() {
+            if let Some(x) = rhs.get_mut(k) {
+                *x = *c;
+            }
+        }
+        let lu = m.full_piv_lu();
+        let u = lu.u();
+        let pivots = u.diagonal();
+        let largest = pivots.iter().fold(T::zero(), |m, p| m.max(p.abs()));
+        let smallest = pivots.iter().fold(largest, |m, p| m.min(p.abs()));
+        // (written so that a NaN pivot also counts as singular)
+        let regular = smallest > T::lit(16.0) * T::default_epsilon() * largest;
+        if !regular {
+            return Err(Error::Inconsistent("b"));
+        }
+        let x = lu.solve(&rhs).ok_or(Error::Inconsistent("b"))?;
+        let mut fc = [T::zero(); N];
+        for (slot, v) in fc.iter_mut().zip(x.iter()).take(f_len) {
+            *slot = *v / sa;
+        }
+        let mut gc = [T::zero(); N];
+        for (slot, v) in gc.iter_mut().zip(x.iter().skip(f_len)).take(na) {
+            *slot = *v / sb;
+        }
+        let f = Poly::from_slice(fc.get(..f_len).unwrap_or(&[])).map_err(|e| e.renamed("f"))?;
+        let g = Poly::from_slice(gc.get(..na).unwrap_or(&[])).map_err(|e| e.renamed("g"))?;
+        Ok(Solution { f, g })
+    }
+
+    /// Seed 002's high-order controller (eq. 20-23) of order `np`:
+    /// [`Diophantine::min_order`], then [`Diophantine::high_order_from`].
+    pub fn high_order(&self, np: usize) -> Result<Solution<T, N>, Error> {
+        let base = self.min_order()?;
+        self.high_order_from(&base, np)
+    }
+
+    /// `F = F0 + B P`, `G = G0 - A P` from any solution `base = (F0, G0)`,
+    /// with `P` of degree `np` minimising the sum of squares of `G`'s
+    /// coefficients (module docs). `deg G = max(deg G0, deg A + np)`,
+    /// `deg F = max(deg F0, deg B + np)`.
+    ///
+    /// Errors: `CapacityExceeded("np")` for `np + 1 >` [`SYLVESTER_CAPACITY`]
+    /// or `deg A > SYLVESTER_CAPACITY`, `CapacityExceeded("f" | "g")` if `F`
+    /// or `G` does not fit in `N` coefficients, `NonFinite("f" | "g")` on
+    /// overflow.
+    pub fn high_order_from(
+        &self,
+        base: &Solution<T, N>,
+        np: usize,
+    ) -> Result<Solution<T, N>, Error> {
+        let k = np.saturating_add(1);
+        if k > S {
+            return Err(Error::CapacityExceeded("np"));
+        }
+        let na = self.a.degree();
+        let rows = (base.g.degree() + 1).max(na + k);
+        if rows > N {
+            return Err(Error::CapacityExceeded("g"));
+        }
+        if (base.f.degree() + 1).max(self.b.degree() + k) > N {
+            return Err(Error::CapacityExceeded("f"));
+        }
+        if rows + (S - k) > LS_ROWS {
+            return Err(Error::CapacityExceeded("np"));
+        }
+        let sa = max_abs(self.a.coeffs());
+        let mut c = SMatrix::<T, LS_ROWS, S>::zeros();
+        for j in 0..k {
+            for (i, x) in self.a.coeffs().iter().enumerate() {
+                if let Some(e) = c.get_mut((i + j, j)) {
+                    *e = *x / sa;
+                }
+            }
+        }
+        // Unused columns: unit vectors in rows no active column touches.
+        for j in k..S {
+            if let Some(e) = c.get_mut((rows + j - k, j)) {
+                *e = T::one();
+            }
+        }
+        let mut rhs = SVector::<T, LS_ROWS>::zeros();
+        for (i, g) in base.g.coeffs().iter().enumerate() {
+            if let Some(e) = rhs.get_mut(i) {
+                *e = *g;
+            }
+        }
+        let qr = c.qr();
+        qr.q_tr_mul(&mut rhs);
+        let r = qr.r();
+        let top: SVector<T, S> = rhs.fixed_rows::<S>(0).into_owned();
+        // `conv(A)` has full column rank for A != 0, so R is regular.
+        let y = r
+            .solve_upper_triangular(&top)
+            .ok_or(Error::Inconsistent("a"))?;
+        let mut pc = [T::zero(); S];
+        for (slot, v) in pc.iter_mut().zip(y.iter()).take(k) {
+            *slot = *v / sa;
+        }
+        let p = Poly::<T, S>::from_slice(pc.get(..k).unwrap_or(&[])).map_err(|e| e.renamed("g"))?;
+        let ap: Poly<T, N> = self.a.mul(&p).map_err(|e| e.renamed("g"))?;
+        let bp: Poly<T, N> = self.b.mul(&p).map_err(|e| e.renamed("f"))?;
+        let s = Solution {
+            f: base.f.add(&bp),
+            g: base.g.sub(&ap),
+        };
+        if !s.f.is_finite() {
+            return Err(Error::NonFinite("f"));
+        }
+        if !s.g.is_finite() {
+            return Err(Error::NonFinite("g"));
+        }
+        Ok(s)
+    }
+
+    /// The largest coefficient of `|A F + B G - T|` (0 for an exact
+    /// solution): a check a caller can afford every redesign.
+    pub fn residual(&self, s: &Solution<T, N>) -> T {
+        let top = (self.a.degree() + s.f.degree())
+            .max(self.b.degree() + s.g.degree())
+            .max(self.t.degree());
+        (0..=top).fold(T::zero(), |m, k| {
+            let e = conv_at(self.a.coeffs(), s.f.coeffs(), k)
+                + conv_at(self.b.coeffs(), s.g.coeffs(), k)
+                - self.t.coeff(k);
+            m.max(e.abs())
+        })
+    }
+}
+
+/// `max |x_i|`, or 1 for an all-zero slice (a neutral scale).
+fn max_abs<T: Real>(x: &[T]) -> T {
+    let m = x.iter().fold(T::zero(), |m, c| m.max(c.abs()));
+    if m > T::zero() {
+        m
+    } else {
+        T::one()
+    }
+}
+
+/// Coefficient `k` of the product of `x` and `y`.
+fn conv_at<T: Real>(x: &[T], y: &[T], k: usize) -> T {
+    x.iter()
+        .enumerate()
+        .take(k + 1)
+        .fold(T::zero(), |s, (i, a)| {
+            s + *a * y.get(k - i).copied().unwrap_or_else(T::zero)
+        })
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Seed 002, Table 3 and eq. (16), as `((1 - z^-1) A, B, Td)`.
+    pub(crate) fn seed002<T: Real, const N: usize>() -> Diophantine<T, N> {
+        let a = Poly::<T, N>::from_slice(&[1.0, -2.4463, 2.0028, -0.5529].map(T::lit)).unwrap();
+        let a_int: Poly<T, N> = Poly::<T, N>::difference().unwrap().mul(&a).unwrap();
+        let b = Poly::from_slice(&[0.0, 0.0, 0.0, 0.0078, 0.0529, -0.0212].map(T::lit)).unwrap();
+        let td = Poly::from_slice(&[1.0, -2.64, 2.3228, -0.68112].map(T::lit)).unwrap();
+        Diophantine::new(a_int, b, td).unwrap()
+    }
+
+    const F0: [f64; 5] = [1.0, 0.8063, 0.6525, 0.4321, -0.3403];
+    const G0: [f64; 4] = [13.3012, -34.5306, 30.1477, -8.8757];
+    const F_HIGH: [f64; 8] = [
+        1.0, 0.8063, 0.6525, 0.5229, 0.3253, 0.1086, -0.0286, -0.04335,
+    ];
+    const G_HIGH: [f64; 7] = [1.6653, -0.8472, -1.5356, -0.6826, 0.9102, 1.6601, -1.1279];
+
+    fn round4(x: f64) -> f64 {
+        (x * 1e4).round() / 1e4
+    }
+
+    /// Seed 002 eq. (18)-(19): the minimum-order controller, exactly as
+    /// printed to 4 decimals, from Table 3 and Td of eq. (16) as printed
+    /// (`Td = 1 - 2.64 z^-1 + 2.3228 z^-2 - 0.68112 z^-3`; the OCR'd text
+    /// reads "2.642-'", "2 . 3 2 2 8 ~", "0.68112~-~", and these digits are
+    /// confirmed by F0 and G0 coming out to every printed digit).
+    #[test]
+    fn seed002_minimum_order_matches_eq_18_19() {
+        let d = seed002::<f64, 12>();
+        assert_eq!(d.unknowns(), 9);
+        let s = d.min_order().unwrap();
+        assert_eq!(s.f.degree(), 4);
+        assert_eq!(s.g.degree(), 3);
+        for (x, want) in s.f.coeffs().iter().zip(F0) {
+            assert_eq!(round4(*x), want, "F0 {:?}", s.f.coeffs());
+        }
+        for (x, want) in s.g.coeffs().iter().zip(G0) {
+            assert_eq!(round4(*x), want, "G0 {:?}", s.g.coeffs());
+        }
+        assert!(d.residual(&s) < 1e-12);
+        // eq. (24): H = G0(1) = Td(1) / B(1) = 0.00168 / 0.0395 = 0.042532
+        assert_eq!(round4(s.h()), 0.0425);
+        assert!((s.h() - 0.00168 / 0.0395).abs() < 1e-12);
+    }
+
+    /// Seed 002 eq. (22)-(24): the high-order controller, np = 2.
+    ///
+    /// Every coefficient is within 0.005 of print; the largest gaps are
+    /// 0.0017 (g_0: 1.66362 vs 1.6653) and 0.0013 (f_7: -0.04322 vs
+    /// -0.04335). Why: the computed P = 11.63753 + 6.42226 z^-1 + 2.03846
+    /// z^-2 is the exact minimiser (sum of squares of G = 11.15236, where
+    /// the printed G gives 11.17154), and fitting `G0 - G_printed = A P`
+    /// by least squares returns the same P to 4e-5. The printed G is this G
+    /// scaled by about 1.0009 (g_0 1.00101, g_2 1.00087, g_5 1.00077, g_6
+    /// 1.00074): a component outside the family the identity (17) barely
+    /// sees, because B is small (the printed F, G satisfy (17) to 3e-4).
+    /// The printed G also sums to 0.0423, not to the H = 0.0425 printed
+    /// for *both* controllers, while any member of the family has
+    /// G(1) = G0(1) = 0.04253 exactly. So the paper's G carries a small
+    /// error of its own (in its 1995 C/MATLAB computation or rounding);
+    /// we do not fit it. The tolerance stays the one asked for, 0.005.
+    #[test]
+    fn seed002_high_order_matches_eq_22_24() {
+        let d = seed002::<f64, 12>();
+        let s0 = d.min_order().unwrap();
+        let s = d.high_order(2).unwrap();
+        assert_eq!(s.f.degree(), 7);
+        assert_eq!(s.g.degree(), 6);
+        for (x, want) in s.f.coeffs().iter().zip(F_HIGH) {
+            assert!((x - want).abs() < 0.005, "F {:?}", s.f.coeffs());
+        }
+        for (x, want) in s.g.coeffs().iter().zip(G_HIGH) {
+            assert!((x - want).abs() < 0.005, "G {:?}", s.g.coeffs());
+        }
+        // the evidence quoted above
+        let worst_g =
+            s.g.coeffs()
+                .iter()
+                .zip(G_HIGH)
+                .fold(0.0f64, |m, (x, w)| m.max((x - w).abs()));
+        assert!(worst_g > 0.0015 && worst_g < 0.0018, "{worst_g}");
+        let printed_ss: f64 = G_HIGH.iter().map(|g| g * g).sum();
+        assert!((s.g.sum_of_squares() - 11.15236).abs() < 1e-4);
+        assert!((printed_ss - 11.17154).abs() < 1e-4);
+        assert!((G_HIGH.iter().sum::<f64>() - 0.0423).abs() < 1e-9);
+        // p_0 = g0_0 - g_0 since A(0) = 1; p_2 = -g_6 / a_4
+        assert!((s0.g.coeff(0) - s.g.coeff(0) - 11.63753).abs() < 1e-4);
+        assert!((-s.g.coeff(6) / d.a().coeff(4) - 2.03846).abs() < 1e-4);
+        // same pole-placement equation, same H
+        assert!(d.residual(&s) < 1e-12);
+        assert!((s.h() - s0.h()).abs() < 1e-12);
+        assert_eq!(round4(s.h()), 0.0425);
+        // F0's leading coefficients survive: B P starts at z^-3
+        for k in 0..3 {
+            assert_eq!(s.f.coeff(k), s0.f.coeff(k));
+        }
+        // and the sum of squares really is minimal: perturbing P raises it
+        for (k, dp) in [(0, 1e-3), (1, -1e-3), (2, 1e-3)] {
+            let bump = Poly::<f64, 12>::delay(k).unwrap().scale(dp);
+            let ab: Poly<f64, 12> = d.a().mul(&bump).unwrap();
+            assert!(s.g.sub(&ab).sum_of_squares() > s.g.sum_of_squares());
+        }
+    }
+
+    #[test]
+    fn seed002_at_f32() {
+        let d = seed002::<f32, 12>();
+        let s0 = d.min_order().unwrap();
+        // single precision keeps the printed 4 decimals to within 3e-4
+        // (computed: G0 = 13.301136, f64 13.301151; F0_3 = 0.4320654)
+        for (x, want) in s0.f.coeffs().iter().zip(F0) {
+            assert!((*x as f64 - want).abs() < 3e-4, "F0 {:?}", s0.f.coeffs());
+        }
+        for (x, want) in s0.g.coeffs().iter().zip(G0) {
+            assert!((*x as f64 - want).abs() < 3e-4, "G0 {:?}", s0.g.coeffs());
+        }
+        let s = d.high_order(2).unwrap();
+        for (x, want) in s.f.coeffs().iter().zip(F_HIGH) {
+            assert!((*x as f64 - want).abs() < 0.005, "F {:?}", s.f.coeffs());
+        }
+        for (x, want) in s.g.coeffs().iter().zip(G_HIGH) {
+            assert!((*x as f64 - want).abs() < 0.005, "G {:?}", s.g.coeffs());
+        }
+        // H = Td(1) / B(1) cancels to 0.00168 / 0.0395: f32 keeps ~4 digits
+        assert!((s.h() - 0.0425316).abs() < 5e-5);
+        assert!(d.residual(&s) < 1e-4);
+    }
+
+    #[test]
+    fn seed002_closed_loop_poles_are_td_roots() {
+        // (1 - z^-1) A F + B G for both controllers has Td's roots plus
+        // roots at z = 0 (its higher coefficients vanish).
+        let d = seed002::<f64, 12>();
+        let mut want = [(0.0, 0.0); 3];
+        assert_eq!(d.t().roots(&mut want), Ok(3));
+        // eq. (16) factors as (1 - 0.90 z^-1)(1 - 0.88 z^-1)(1 - 0.86 z^-1)
+        for (z, p) in want.iter().zip([0.90, 0.88, 0.86]) {
+            assert!((z.0 - p).abs() < 1e-9 && z.1.abs() < 1e-9, "{want:?}");
+        }
+        for s in [d.min_order().unwrap(), d.high_order(2).unwrap()] {
+            let af: Poly<f64, 16> = d.a().mul(&s.f).unwrap();
+            let bg: Poly<f64, 16> = d.b().mul(&s.g).unwrap();
+            let cl = af.add(&bg.with_degree(af.degree()).unwrap());
+            let mut r = [(0.0, 0.0); 16];
+            let n = cl.roots(&mut r).unwrap();
+            assert_eq!(n, af.degree());
+            // the three largest are Td's, the rest ~ 0 (rounding-level
+            // coefficients of z^-9.. give roots of modulus ~1e-3)
+            for (z, w) in r[..3].iter().zip(&want) {
+                assert!((z.0 - w.0).abs() < 1e-4 && (z.1.abs() - w.1.abs()).abs() < 1e-4);
+            }
+            assert!(r[3..n].iter().all(|z| crate::poly::c_abs(*z) < 0.05));
+        }
+    }
+
+    #[test]
+    fn common_factor_is_rejected() {
+        // A = (1 - 0.5 z^-1)(1 + 0.2 z^-1), B = z^-1 (1 - 0.5 z^-1)
+        let a = Poly::<f64, 8>::from_roots(&[(0.5, 0.0), (-0.2, 0.0)]).unwrap();
+        let b = Poly::from_slice(&[0.0, 1.0, -0.5]).unwrap();
+        let t = Poly::from_slice(&[1.0, -0.4]).unwrap();
+        let d = Diophantine::new(a, b, t).unwrap();
+        assert_eq!(d.min_order(), Err(Error::Inconsistent("b")));
+        // both with a z^-1 factor
+        let a2 = Poly::from_slice(&[0.0, 1.0, -0.3]).unwrap();
+        let d2 = Diophantine::new(a2, b, t).unwrap();
+        assert_eq!(d2.min_order(), Err(Error::Inconsistent("b")));
+    }
+
+    #[test]
+    fn new_validates() {
+        let p = Poly::<f64, 8>::from_slice(&[1.0, -0.5]).unwrap();
+        let z = Poly::<f64, 8>::zero();
+        assert_eq!(Diophantine::new(z, p, p), Err(Error::Inconsistent("a")));
+        assert_eq!(Diophantine::new(p, z, p), Err(Error::Inconsistent("b")));
+        // deg T = 7, deg A = 1: F needs 7 coefficients (fits) ...
+        let t = Poly::from_slice(&[1.0; 8]).unwrap();
+        assert!(Diophantine::new(p, p, t).is_ok());
+        // ... with A of degree 0 it needs 8 + 0, still fine; a 9-unknown
+        // system in N = 4 does not fit F
+        let a4 = Poly::<f64, 4>::from_slice(&[1.0, 0.1]).unwrap();
+        let b4 = Poly::<f64, 4>::from_slice(&[0.0, 0.0, 0.0, 1.0]).unwrap();
+        let t4 = Poly::<f64, 4>::one();
+        assert!(Diophantine::new(a4, b4, t4).is_ok());
+        let big = Poly::<f64, 20>::from_slice(&[1.0; 10]).unwrap();
+        assert_eq!(
+            Diophantine::new(big, big, big),
+            Err(Error::CapacityExceeded("sylvester"))
+        );
+        let d = seed002::<f64, 8>();
+        assert_eq!(d.high_order(1), Ok(d.high_order(1).unwrap()));
+        // np = 3: G needs 4 + 4 = 8 coefficients (fits), F 5 + 4 = 9 (not)
+        assert_eq!(d.high_order(3), Err(Error::CapacityExceeded("f")));
+        assert_eq!(
+            seed002::<f64, 12>().high_order(16),
+            Err(Error::CapacityExceeded("np"))
+        );
+    }
+
+    #[test]
+    fn np_zero_family_and_static_cases() {
+        // np = 0 still solves the equation and lowers ||G||^2
+        let d = seed002::<f64, 12>();
+        let s0 = d.min_order().unwrap();
+        let s = d.high_order(0).unwrap();
+        assert!(d.residual(&s) < 1e-12);
+        assert!(s.g.sum_of_squares() < s0.g.sum_of_squares());
+        // A constant: F = T / a0, G empty (zero)
+        let a = Poly::<f64, 8>::from_slice(&[2.0]).unwrap();
+        let b = Poly::from_slice(&[0.0, 1.0]).unwrap();
+        let t = Poly::from_slice(&[1.0, 0.5]).unwrap();
+        let d = Diophantine::new(a, b, t).unwrap();
+        let s = d.min_order().unwrap();
+        assert_eq!(s.f.coeffs(), &[0.5, 0.25]);
+        assert!(s.g.is_zero());
+    }
+
+    /// A random stable monic polynomial of degree `re.len() + 2 pairs.len()`
+    /// from roots inside the unit circle.
+    fn stable(re: &[f64], pairs: &[(f64, f64)]) -> Vec<(f64, f64)> {
+        let mut roots: Vec<(f64, f64)> = re.iter().map(|&x| (x, 0.0)).collect();
+        for &(m, a) in pairs {
+            roots.push((m * a.cos(), m * a.sin()));
+            roots.push((m * a.cos(), -m * a.sin()));
+        }
+        roots
+    }
+
+    fn check_identity<T: Real>(
+        a: &[f64],
+        b: &[f64],
+        delay: usize,
+        t_roots: &[(f64, f64)],
+        tol: f64,
+        relative: bool,
+        np: usize,
+    ) -> Result<(), TestCaseError> {
+        let mut ac = vec![1.0];
+        ac.extend_from_slice(a);
+        let mut bc = vec![0.0; delay];
+        bc.extend_from_slice(b);
+        let lit = |v: &[f64]| v.iter().map(|&x| T::lit(x)).collect::<Vec<T>>();
+        let pa = Poly::<T, 16>::from_slice(&lit(&ac)).unwrap();
+        let pb = Poly::<T, 16>::from_slice(&lit(&bc)).unwrap();
+        let tr: Vec<(T, T)> = t_roots
+            .iter()
+            .map(|&(x, y)| (T::lit(x), T::lit(y)))
+            .collect();
+        let pt = Poly::<T, 16>::from_roots(&tr).unwrap();
+        let d = Diophantine::new(pa, pb, pt).unwrap();
+        let s = match d.min_order() {
+            Ok(s) => s,
+            Err(Error::Inconsistent("b")) => return Err(TestCaseError::reject("not coprime")),
+            Err(e) => return Err(TestCaseError::fail(format!("{e:?}"))),
+        };
+        prop_assert_eq!(s.g.degree(), pa.degree() - 1);
+        // deg F = nb - 1 (the classical minimum order) unless T's degree
+        // reaches na + nb, then deg T - na (T's last non-zero coefficient:
+        // a root at 0 leaves a zero top coefficient)
+        let nf = pb
+            .degree()
+            .max((pt.trimmed().degree() + 1).saturating_sub(pa.degree()))
+            - 1;
+        prop_assert_eq!(s.f.degree(), nf);
+        // `relative`: the residual is measured against the size of the
+        // solution, `1 + max |f_i|, |g_i|` (backward error); otherwise
+        // absolute. Both precisions use it: random draws include nearly
+        // degenerate systems, e.g. A = 1 - 2.3e-4 z^-1, B = -0.05 z^-1 and
+        // a degree-4 T, where deg T >= deg A + deg B puts the tiny a_1
+        // alone on F's top equation and G comes out near 1e9 (residual
+        // 7e-9, i.e. 1e-17 relative). Well-conditioned draws stay below
+        // 1e-9 absolute at f64.
+        let size = |s: &Solution<T, 16>| {
+            1.0 + s
+                .f
+                .coeffs()
+                .iter()
+                .chain(s.g.coeffs())
+                .fold(0.0f64, |m, c| m.max(c.as_f64().abs()))
+        };
+        let h = d.high_order(np).unwrap();
+        let allowed = if relative {
+            tol * size(&s).max(size(&h))
+        } else {
+            tol
+        };
+        let r = d.residual(&s).as_f64();
+        prop_assert!(r < allowed, "residual {r}, allowed {allowed}");
+        let r = d.residual(&h).as_f64();
+        prop_assert!(r < allowed, "high-order residual {r}, allowed {allowed}");
+        prop_assert!(h.g.sum_of_squares().as_f64() <= s.g.sum_of_squares().as_f64() * (1.0 + 1e-5));
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(400))]
+        #[test]
+        fn identity_holds_f64(a in proptest::collection::vec(-1.5f64..1.5, 1..5),
+                              b in proptest::collection::vec(0.05f64..1.0, 1..4),
+                              signs in proptest::collection::vec(proptest::bool::ANY, 4),
+                              delay in 1usize..4,
+                              re in proptest::collection::vec(-0.95f64..0.95, 0..3),
+                              pairs in proptest::collection::vec((0.05f64..0.95, 0.05f64..3.1), 0..2),
+                              np in 0usize..4) {
+            let b: Vec<f64> = b.iter().zip(&signs).map(|(x, s)| if *s { *x } else { -*x }).collect();
+            check_identity::<f64>(&a, &b, delay, &stable(&re, &pairs), 1e-9, true, np)?;
+        }
+
+        #[test]
+        fn identity_holds_f32(a in proptest::collection::vec(-1.5f64..1.5, 1..4),
+                              b in proptest::collection::vec(0.05f64..1.0, 1..3),
+                              delay in 1usize..3,
+                              re in proptest::collection::vec(-0.9f64..0.9, 0..2),
+                              pairs in proptest::collection::vec((0.05f64..0.9, 0.05f64..3.1), 0..2),
+                              np in 0usize..3) {
+            check_identity::<f32>(&a, &b, delay, &stable(&re, &pairs), 1e-4, true, np)?;
+        }
+
+        #[test]
+        fn f32_solution_tracks_f64(a in proptest::collection::vec(-1.0f64..1.0, 2..4),
+                                   b in proptest::collection::vec(0.2f64..1.0, 2..3)) {
+            let mut ac = vec![1.0];
+            ac.extend_from_slice(&a);
+            let mut bc = vec![0.0];
+            bc.extend_from_slice(&b);
+            let t = [1.0, -1.2, 0.36];
+            let d64 = Diophantine::new(
+                Poly::<f64, 8>::from_slice(&ac).unwrap(),
+                Poly::from_slice(&bc).unwrap(),
+                Poly::from_slice(&t).unwrap()).unwrap();
+            let s64 = match d64.min_order() { Ok(s) => s, Err(_) => return Err(TestCaseError::reject("singular")) };
+            let scale = s64.f.coeffs().iter().chain(s64.g.coeffs()).fold(1.0f64, |m, c| m.max(c.abs()));
+            prop_assume!(scale < 100.0);
+            let c32 = |v: &[f64]| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+            let d32 = Diophantine::new(
+                Poly::<f32, 8>::from_slice(&c32(&ac)).unwrap(),
+                Poly::from_slice(&c32(&bc)).unwrap(),
+                Poly::from_slice(&c32(&t)).unwrap()).unwrap();
+            let s32 = d32.min_order().unwrap();
+            for (x, y) in s32.f.coeffs().iter().zip(s64.f.coeffs()).chain(s32.g.coeffs().iter().zip(s64.g.coeffs())) {
+                prop_assert!((*x as f64 - y).abs() < 1e-3 * scale * scale);
+            }
+        }
+    }
+}
