@@ -19,7 +19,13 @@ __all__ = [
     "PamError",
     "Pid",
     "Rig",
+    "Rls",
     "Setpoint",
+    "identify_arx",
+    "loop_gain",
+    "poly_mul",
+    "poly_roots",
+    "solve_diophantine",
     "muscle_force",
     "muscle_volume",
     "simulate",
@@ -177,3 +183,63 @@ def simulate(
     pressure_up, pressure_down, pressure_ref_up, pressure_ref_down,
     valve_up, valve_down, contact_force (SI, gauge Pa), plus "fault"
     (None or the loop's latched fault)."""
+
+_ComplexArray = NDArray[np.complex128]
+
+def poly_roots(coefficients: ArrayLike) -> _ComplexArray:
+    """z-plane roots of c0 + c1 z^-1 + ... + cn z^-n."""
+
+def poly_mul(a: ArrayLike, b: ArrayLike) -> _FloatArray: ...
+def solve_diophantine(
+    a: ArrayLike,
+    b: ArrayLike,
+    t: ArrayLike,
+    *,
+    integrator: bool = True,
+    order: Literal["minimum", "high"] = "minimum",
+    np: int = 2,
+) -> tuple[_FloatArray, _FloatArray, float, float]:
+    """(F, G, H = G(1), residual) solving (1 - z^-1)^i A F + B G = T."""
+
+def loop_gain(
+    b: ArrayLike,
+    g: ArrayLike,
+    a: ArrayLike,
+    f: ArrayLike,
+    hz: ArrayLike,
+    *,
+    ts: float,
+    integrator: bool = True,
+) -> _ComplexArray: ...
+def identify_arx(
+    u: ArrayLike,
+    y: ArrayLike,
+    *,
+    na: int,
+    nb: int,
+    delay: int,
+    offset: bool = False,
+    forgetting: float = 1.0,
+) -> dict[str, Any]:
+    """Keys a, b (arrays), d, rms (floats), rows (int)."""
+
+@final
+class Rls:
+    def __new__(
+        cls,
+        *,
+        na: int,
+        nb: int,
+        delay: int,
+        offset: bool = False,
+        initial: Sequence[float] | None = None,
+        p0: float = 1e6,
+        forgetting: float | None = None,
+    ) -> Self: ...
+    def update(self, u: float, y: float) -> Literal["filling", "updated", "frozen", "rejected"]: ...
+    def run(self, u: ArrayLike, y: ArrayLike) -> NDArray[np.float64]: ...
+    @property
+    def theta(self) -> _FloatArray: ...
+    @property
+    def forgetting_factor(self) -> float: ...
+    def model(self) -> dict[str, Any]: ...

@@ -18,6 +18,8 @@ use pam_core::pneumatics::Iso6358;
 use pam_core::rig::{Plane, RigConfig, RigState, Seed000Rig, SensorConfig, Sensors};
 use pam_core::setpoint::Setpoint;
 use pam_core::sim::{Simulator, Trace};
+mod linear;
+
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -31,7 +33,7 @@ create_exception!(
 );
 
 /// Kernel error on its way to Python.
-struct KernelError(pam_core::Error);
+pub(crate) struct KernelError(pub(crate) pam_core::Error);
 
 impl From<pam_core::Error> for KernelError {
     fn from(e: pam_core::Error) -> Self {
@@ -62,7 +64,7 @@ fn fault_name(fault: Fault) -> &'static str {
     }
 }
 
-fn bad(parameter: &'static str, what: &str) -> PyErr {
+pub(crate) fn bad(parameter: &'static str, what: &str) -> PyErr {
     let err = PamError::new_err(format!("`{parameter}` {what}"));
     Python::attach(|py| {
         let _ = err.value(py).setattr("parameter", parameter);
@@ -814,5 +816,6 @@ fn _pam(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyActuation>()?;
     m.add_class::<PyCascadeLoop>()?;
     m.add_class::<PySetpoint>()?;
+    linear::register(m)?;
     Ok(())
 }
