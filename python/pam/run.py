@@ -110,6 +110,12 @@ class Run:
         settle = float(t[outside[-1]] - t0) if outside.size else 0.0
         return StepMetrics(rise, overshoot, sse, settle)
 
+    def summary(self) -> str:
+        """One line of step-response figures (or the fault)."""
+        if self.fault is not None:
+            return f"FAULT: the loop latched {self.fault}"
+        return self.step_metrics().summary()
+
     def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
         """Angle against set-point, pressures against references, valve
         commands; writes a PNG to ``path`` when given. Returns the figure."""

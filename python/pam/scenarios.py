@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from pam import _pam
+from collections.abc import Callable
+from typing import Any
+
+from pam import _pam, seed002
 from pam.run import Run, simulate
 
 #: Seed 000 Fig. 8 set-up: mid-range 10 deg step at 20 deg/s, 3 kg tip.
@@ -20,8 +23,9 @@ def fig8_step(
     rig: _pam.Rig | None = None,
     **options: object,
 ) -> Run:
-    """Seed 000 Figure 8, free motion: a 10 deg step at 20 deg/s from 30 deg
-    (the middle of the 5..65 deg range) with a 3 kg tip mass, under the
+    """Seed 000 Fig. 8: 10 deg step at 20 deg/s, 3 kg tip, cascade control.
+
+    Free motion from 30 deg (the middle of the 5..65 deg range), under the
     cascade position controller of Figure 7 with the paper's gains."""
     rig = rig if rig is not None else _pam.Rig(tip_mass=tip_mass)
     loop = loop if loop is not None else _pam.CascadeLoop()
@@ -41,5 +45,22 @@ def fig8_step(
     )
 
 
-#: Scenario name -> function, for ``python -m pam``.
-SCENARIOS = {"fig8": fig8_step}
+def seed002_design(**_: object) -> seed002.Design:
+    """Seed 002 eq. (18)-(24): pole-placement designs vs the printed ones.
+
+    Minimum- and high-order controllers for the Table 3 model."""
+    return seed002.design()
+
+
+def seed002_frequency(**_: object) -> seed002.Frequency:
+    """Seed 002 Fig. 6: Nyquist and Bode magnitude of both loop gains."""
+    return seed002.frequency()
+
+
+#: Scenario name -> function, for ``python -m pam``. Every result has
+#: ``summary()`` and ``plot(path)``.
+SCENARIOS: dict[str, Callable[..., Any]] = {
+    "fig8": fig8_step,
+    "seed002-design": seed002_design,
+    "seed002-frequency": seed002_frequency,
+}

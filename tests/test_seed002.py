@@ -1,0 +1,77 @@
+"""Seed 002 eq. (16)-(24) and Fig. 6 reproduced through the Python API."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pam
+from pam import seed002
+
+
+@pytest.fixture(scope="module")
+def design() -> seed002.Design:
+    return seed002.design()
+
+
+def test_minimum_order_matches_print_to_4_decimals(design: seed002.Design) -> None:
+    np.testing.assert_array_equal(np.round(design.minimum.f, 4), seed002.PRINTED_F0)
+    np.testing.assert_array_equal(np.round(design.minimum.g, 4), seed002.PRINTED_G0)
+
+
+def test_high_order_within_0_005_of_print(design: seed002.Design) -> None:
+    assert len(design.high.f) == len(seed002.PRINTED_F)
+    assert len(design.high.g) == len(seed002.PRINTED_G)
+    assert design.deviations()["F"] < 0.005
+    assert design.deviations()["G"] < 0.005
+
+
+def test_h_is_g_at_one_for_both(design: seed002.Design) -> None:
+    assert round(design.minimum.h, 4) == seed002.PRINTED_H
+    assert design.high.h == pytest.approx(design.minimum.h, rel=1e-9)
+    assert design.minimum.h == pytest.approx(np.sum(design.minimum.g), rel=1e-12)
+
+
+def test_both_solve_the_pole_placement_equation(design: seed002.Design) -> None:
+    for c in (design.minimum, design.high):
+        assert c.residual < 1e-12
+        poles = design.closed_loop_poles(c)
+        # Td's three poles; the rest sit at z = 0 (a multiple root, spread by rounding)
+        big = np.sort(np.abs(poles[np.abs(poles) > 0.5]))[::-1]
+        assert np.all(np.abs(poles[np.abs(poles) <= 0.5]) < 0.05)
+        np.testing.assert_allclose(big, [0.90, 0.88, 0.86], atol=1e-6)
+
+
+def test_high_order_minimises_the_sum_of_squares_of_g(design: seed002.Design) -> None:
+    assert np.sum(design.high.g**2) < np.sum(seed002.PRINTED_G**2)
+    assert np.sum(design.high.g**2) < np.sum(design.minimum.g**2)
+
+
+def test_loop_gain_matches_direct_evaluation(design: seed002.Design) -> None:
+    hz = np.array([0.3, 2.0, 11.0, 17.5])
+    z_inv = np.exp(-2j * np.pi * hz * seed002.TS)
+
+    def ev(c: np.ndarray) -> np.ndarray:
+        return np.polyval(c[::-1], z_inv)
+
+    a_int = np.convolve(seed002.A, [1.0, -1.0])
+    direct = ev(seed002.B) * ev(design.minimum.g) / (ev(a_int) * ev(design.minimum.f))
+    got = pam.loop_gain(seed002.B, design.minimum.g, seed002.A, design.minimum.f, hz, ts=seed002.TS)
+    np.testing.assert_allclose(got, direct, rtol=1e-10)
+
+
+def test_high_order_has_the_lower_loop_gain_at_10_to_20_hz() -> None:
+    f = seed002.frequency()
+    band = (f.hz >= 10) & (f.hz <= 20)
+    assert np.all(np.abs(f.high[band]) < np.abs(f.minimum[band]))
+    lo, hi = f.band_peak_db()
+    assert lo - hi > 20.0
+
+
+def test_cli_runs_both(tmp_path, capsys) -> None:
+    from pam.__main__ import main
+
+    for name in ("seed002-design", "seed002-frequency"):
+        assert main([name, "--out", str(tmp_path / f"{name}.png")]) == 0
+        assert (tmp_path / f"{name}.png").exists()
+    assert "H = G(1) = 0.0425" in capsys.readouterr().out
