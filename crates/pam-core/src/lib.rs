@@ -20,12 +20,16 @@
 //! set-up powered by pneumatic muscles*.
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
+pub mod arx_plant;
+pub mod caldwell;
 pub mod cascade;
 pub mod diophantine;
+pub mod elbow;
 pub mod error;
 pub mod freq;
 pub mod identify;
 pub mod integrate;
+pub mod joint001;
 pub mod muscle;
 pub mod pid;
 pub mod pipeline;
