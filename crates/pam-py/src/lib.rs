@@ -19,6 +19,7 @@ use pam_core::rig::{Plane, RigConfig, RigState, Seed000Rig, SensorConfig, Sensor
 use pam_core::setpoint::Setpoint;
 use pam_core::sim::{Simulator, Trace};
 mod linear;
+mod plants;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -817,5 +818,6 @@ fn _pam(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCascadeLoop>()?;
     m.add_class::<PySetpoint>()?;
     linear::register(m)?;
+    plants::register(m)?;
     Ok(())
 }
