@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from pam import _pam, seed002
+from pam import _pam, seed001, seed002
 from pam.run import Run, simulate
 
 #: Seed 000 Fig. 8 set-up: mid-range 10 deg step at 20 deg/s, 3 kg tip.
@@ -57,10 +57,19 @@ def seed002_frequency(**_: object) -> seed002.Frequency:
     return seed002.frequency()
 
 
+def seed001_pid(**_: object) -> seed001.PidStudy:
+    """Seed 001 Fig. 4: joint PID tuned by downhill simplex on ISTE, +/- linearising.
+
+    The same search from the same start, without and with the element that
+    divides the command by the sine of the cylinder's angle of action."""
+    return seed001.pid_study()
+
+
 #: Scenario name -> function, for ``python -m pam``. Every result has
 #: ``summary()`` and ``plot(path)``.
 SCENARIOS: dict[str, Callable[..., Any]] = {
     "fig8": fig8_step,
+    "seed001-pid": seed001_pid,
     "seed002-design": seed002_design,
     "seed002-frequency": seed002_frequency,
 }
