@@ -20,6 +20,7 @@
 //! set-up powered by pneumatic muscles*.
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
+pub mod adaptive;
 pub mod arx_plant;
 pub mod caldwell;
 pub mod cascade;
@@ -37,6 +38,7 @@ pub mod pneumatics;
 pub mod poly;
 pub mod real;
 pub mod rig;
+pub mod rst;
 pub mod setpoint;
 pub mod sim;
 

@@ -1,0 +1,286 @@
+//! Criterion benchmarks of seed 002's adaptive pole-placement loop:
+//!
+//! * `adaptive_sample/{f64,f32}`: one [`AdaptivePolePlacement::step`] of the
+//!   seed 002 configuration (high-order design, `np = 2`): read, RST
+//!   command, RLS update (UD, 7 parameters), safeguards, Diophantine
+//!   redesign (9-unknown Sylvester LU plus the `np = 2` least squares) and
+//!   law swap. Seed 002's 486/50 MHz took about 5 ms for steps 3-4 (model
+//!   update and redesign) and 100 us for steps 1-2.
+//! * `adaptive_sample_min_order/{f64,f32}`: the same with the minimum-order
+//!   design (no least-squares step).
+//! * `redesign/{f64,f32}`: `RstLaw::from_design` alone (high-order, `np = 2`)
+//!   on a sequence of estimated models.
+//! * `rst_step/{f64,f32}`: the RST control law alone (steps 1-2).
+//!
+//! The inputs are a recorded closed-loop run of the loop on seed 002's
+//! Table 3 model (0.1 Hz square wave 0.7 <-> 1.3 V, 0.2 mV equation noise),
+//! cycled through `black_box`. The excitation freeze is disabled
+//! (`min_excitation = 0`) so that every sample updates the model and
+//! redesigns: the figures are the full cost of steps 1-4. The benchmark
+//! checks, outside the measurement, that the recorded run tracked and that
+//! (nearly) every benchmarked sample redesigned.
+//!
+//! Run: `cargo bench -p pam-core --bench adaptive`.
+
+// Host-side bench setup: a configuration the kernel rejects is a bug in
+// this file, and failing loudly at start-up is the right response.
+#![allow(clippy::expect_used)]
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::measurement::WallTime;
+use criterion::{criterion_main, BenchmarkGroup, Criterion};
+use pam_core::adaptive::{
+    AdaptiveConfig, Safeguards, Seed002Adaptive, SEED_002_TD, TABLE_3_A, TABLE_3_B, TABLE_3_D,
+};
+use pam_core::poly::Poly;
+use pam_core::rst::{DesignOrder, RstConfig, RstController, RstLaw};
+use pam_core::Real;
+
+type Group<'a> = BenchmarkGroup<'a, WallTime>;
+
+/// Recorded samples (20 s at 25 ms).
+const RECORDED: usize = 800;
+
+/// Table 3 as a plant: `y(k) = -a1 y(k-1) - a2 y(k-2) - a3 y(k-3)
+/// + b0 u(k-3) + b1 u(k-4) + b2 u(k-5) + d + n(k)`.
+struct Plant {
+    past_y: [f64; 3],
+    past_u: [f64; 5],
+    rng: u64,
+}
+
+impl Plant {
+    fn at_rest(y0: f64) -> Self {
+        let a1 = 1.0 + TABLE_3_A.iter().sum::<f64>();
+        let u0 = (a1 * y0 - TABLE_3_D) / TABLE_3_B.iter().sum::<f64>();
+        Self {
+            past_y: [y0; 3],
+            past_u: [u0; 5],
+            rng: 2024,
+        }
+    }
+    fn steady_duty(&self) -> f64 {
+        self.past_u.first().copied().unwrap_or(0.0)
+    }
+    /// Uniform noise of std `sigma` (splitmix64).
+    fn noise(&mut self, sigma: f64) -> f64 {
+        self.rng = self.rng.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.rng;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        let x = ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64;
+        sigma * 3f64.sqrt() * (2.0 * x - 1.0)
+    }
+    fn output(&mut self) -> f64 {
+        let ar: f64 = TABLE_3_A
+            .iter()
+            .zip(&self.past_y)
+            .map(|(a, y)| -a * y)
+            .sum();
+        let br: f64 = TABLE_3_B
+            .iter()
+            .zip(self.past_u.iter().skip(2))
+            .map(|(b, u)| b * u)
+            .sum();
+        let y = ar + br + TABLE_3_D + self.noise(2e-4);
+        self.past_y.rotate_right(1);
+        if let Some(first) = self.past_y.first_mut() {
+            *first = y;
+        }
+        y
+    }
+    fn apply(&mut self, u: f64) {
+        self.past_u.rotate_right(1);
+        if let Some(first) = self.past_u.first_mut() {
+            *first = u;
+        }
+    }
+}
+
+fn square(k: usize) -> f64 {
+    if (k / 200) % 2 == 0 {
+        0.7
+    } else {
+        1.3
+    }
+}
+
+/// The seed 002 loop with every sample redesigning.
+fn seed002_loop<T: Real>(order: DesignOrder) -> Seed002Adaptive<T> {
+    let base = AdaptiveConfig::<T, 12>::seed_002().expect("seed 002 config");
+    let cfg = AdaptiveConfig::builder(base.ts(), *base.td(), *base.rls())
+        .order(order)
+        .regressors(base.regressors())
+        .limits(T::zero(), T::one())
+        .safeguards(Safeguards {
+            min_excitation: T::zero(),
+            ..Safeguards::seed_002()
+        })
+        .build()
+        .expect("bench config");
+    Seed002Adaptive::new(cfg, &pam_core::adaptive::seed_002_model().expect("Table 3"))
+        .expect("seed 002 loop")
+}
+
+/// One sample of the recorded run.
+#[derive(Copy, Clone)]
+struct Sample {
+    r: f64,
+    y: f64,
+    /// The model estimate after the sample, as (A, B) coefficients.
+    a: [f64; 3],
+    b: [f64; 3],
+}
+
+/// Runs the f64 loop in closed loop on the plant, after 30 s of warm-up,
+/// and records what it read and estimated.
+fn record() -> Vec<Sample> {
+    let mut plant = Plant::at_rest(0.7);
+    let mut c = seed002_loop::<f64>(DesignOrder::High { np: 2 });
+    c.preset(plant.steady_duty()).expect("finite duty");
+    let warm = 1200;
+    let mut out = Vec::with_capacity(RECORDED);
+    let mut worst: f64 = 0.0;
+    for k in 0..warm + RECORDED {
+        let y = plant.output();
+        let r = square(k);
+        let u = c.step(r, y);
+        plant.apply(u);
+        if k % 200 == 199 {
+            worst = worst.max((r - y).abs());
+        }
+        if k >= warm {
+            let m = c.model();
+            let mut a = [0.0; 3];
+            let mut b = [0.0; 3];
+            a.iter_mut().zip(m.a()).for_each(|(s, x)| *s = *x);
+            b.iter_mut().zip(m.b()).for_each(|(s, x)| *s = *x);
+            out.push(Sample { r, y, a, b });
+        }
+    }
+    assert!(worst < 0.02, "recording run did not track: {worst} V");
+    out
+}
+
+fn adaptive_sample(c: &mut Criterion) {
+    fn bench<T: Real>(group: &mut Group<'_>, name: &str, order: DesignOrder, rec: &[Sample]) {
+        let inputs: Vec<(T, T)> = rec.iter().map(|s| (T::lit(s.r), T::lit(s.y))).collect();
+        let mut control = black_box(seed002_loop::<T>(order));
+        control.preset(T::lit(0.7)).expect("finite duty");
+        let mut next = inputs.iter().copied().cycle();
+        group.bench_function(name, |b| {
+            b.iter(|| match next.next() {
+                Some((r, y)) => control.step(black_box(r), black_box(y)),
+                None => T::zero(),
+            })
+        });
+        let n = control.counters();
+        let share = n.redesigns as f64 / n.steps.max(1) as f64;
+        println!(
+            "{name}: {} steps, {:.1} % redesigned, {} refused",
+            n.steps,
+            100.0 * share,
+            n.refused
+        );
+        assert!(
+            share > 0.95,
+            "{name}: only {share} of the samples redesigned"
+        );
+    }
+    let rec = record();
+    let mut group = c.benchmark_group("adaptive_sample");
+    group
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(800));
+    bench::<f64>(&mut group, "f64", DesignOrder::High { np: 2 }, &rec);
+    bench::<f32>(&mut group, "f32", DesignOrder::High { np: 2 }, &rec);
+    group.finish();
+    let mut group = c.benchmark_group("adaptive_sample_min_order");
+    group
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(800));
+    bench::<f64>(&mut group, "f64", DesignOrder::Minimum, &rec);
+    bench::<f32>(&mut group, "f32", DesignOrder::Minimum, &rec);
+    group.finish();
+}
+
+fn redesign(c: &mut Criterion) {
+    fn bench<T: Real>(group: &mut Group<'_>, name: &str, rec: &[Sample]) {
+        let td = Poly::<T, 12>::from_slice(&SEED_002_TD.map(T::lit)).expect("Td");
+        let models: Vec<(Poly<T, 12>, Poly<T, 12>)> = rec
+            .iter()
+            .map(|s| {
+                let [a1, a2, a3] = s.a.map(T::lit);
+                let [b0, b1, b2] = s.b.map(T::lit);
+                (
+                    Poly::from_slice(&[T::one(), a1, a2, a3]).expect("A"),
+                    Poly::from_slice(&[T::zero(), T::zero(), T::zero(), b0, b1, b2]).expect("B"),
+                )
+            })
+            .collect();
+        let mut next = models.iter().cycle();
+        let order = DesignOrder::High { np: 2 };
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                next.next().map(|(a, bp)| {
+                    RstLaw::from_design(black_box(a), black_box(bp), &td, order, true).is_ok()
+                })
+            })
+        });
+    }
+    let rec = record();
+    let mut group = c.benchmark_group("redesign");
+    group
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(800));
+    bench::<f64>(&mut group, "f64", &rec);
+    bench::<f32>(&mut group, "f32", &rec);
+    group.finish();
+}
+
+fn rst_step(c: &mut Criterion) {
+    fn bench<T: Real>(group: &mut Group<'_>, name: &str, rec: &[Sample]) {
+        let a =
+            Poly::<T, 12>::from_slice(&[1.0, TABLE_3_A[0], TABLE_3_A[1], TABLE_3_A[2]].map(T::lit))
+                .expect("A");
+        let b = Poly::from_slice(
+            &[0.0, 0.0, 0.0, TABLE_3_B[0], TABLE_3_B[1], TABLE_3_B[2]].map(T::lit),
+        )
+        .expect("B");
+        let td = Poly::from_slice(&SEED_002_TD.map(T::lit)).expect("Td");
+        let law = RstLaw::from_design(&a, &b, &td, DesignOrder::High { np: 2 }, true).expect("law");
+        let cfg = RstConfig::builder(T::lit(0.025), law)
+            .limits(T::zero(), T::one())
+            .build()
+            .expect("rst config");
+        let mut control = black_box(RstController::new(cfg));
+        control.preset(T::lit(0.7)).expect("finite duty");
+        let inputs: Vec<(T, T)> = rec.iter().map(|s| (T::lit(s.r), T::lit(s.y))).collect();
+        let mut next = inputs.iter().copied().cycle();
+        group.bench_function(name, |bn| {
+            bn.iter(|| match next.next() {
+                Some((r, y)) => control.step(black_box(r), black_box(y)),
+                None => T::zero(),
+            })
+        });
+    }
+    let rec = record();
+    let mut group = c.benchmark_group("rst_step");
+    group
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(800));
+    bench::<f64>(&mut group, "f64", &rec);
+    bench::<f32>(&mut group, "f32", &rec);
+    group.finish();
+}
+
+/// The benchmark groups in run order; in a private module, so criterion's
+/// generated `pub fn` needs no doc comment.
+mod suite {
+    use super::{adaptive_sample, redesign, rst_step};
+    criterion::criterion_group!(benches, adaptive_sample, redesign, rst_step);
+}
+
+criterion_main!(suite::benches);
