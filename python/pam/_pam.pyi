@@ -15,6 +15,7 @@ __all__ = [
     "DMSP20_FORCE_D",
     "DMSP20_FORCE_PHI",
     "Actuation",
+    "AdaptiveController",
     "ArxPlant",
     "CascadeLoop",
     "Joint001",
@@ -23,6 +24,7 @@ __all__ = [
     "PwmElbow",
     "Rig",
     "Rls",
+    "RstController",
     "Setpoint",
     "identify_arx",
     "loop_gain",
@@ -292,3 +294,53 @@ class Joint001:
     def ts(self) -> float: ...
     @property
     def angle(self) -> float: ...
+
+@final
+class RstController:
+    """RST pole placement R u = H r - G y for A y = B u and closed-loop polynomial t."""
+
+    def __new__(
+        cls,
+        a: ArrayLike,
+        b: ArrayLike,
+        t: ArrayLike,
+        *,
+        ts: float,
+        integrator: bool = False,
+        order: Literal["minimum", "high"] = "minimum",
+        np: int = 2,
+        demand_filter_hz: float | None = None,
+        u_min: float = ...,
+        u_max: float = ...,
+    ) -> Self: ...
+    def step(self, r: float, y: float) -> float: ...
+    def preset(self, u: float) -> None: ...
+    def reset(self) -> None: ...
+    @property
+    def f(self) -> _FloatArray: ...
+    @property
+    def g(self) -> _FloatArray: ...
+    @property
+    def h(self) -> _FloatArray: ...
+    @property
+    def r(self) -> _FloatArray: ...
+    @property
+    def reference_gain(self) -> float: ...
+
+@final
+class AdaptiveController:
+    """Seed 002's adaptive pole-placement loop (25 ms, duty 0..1)."""
+
+    def __new__(
+        cls,
+        *,
+        order: Literal["minimum", "high"] = "high",
+        np: int = 2,
+        regressors: Literal["high_pass", "levels"] = "high_pass",
+    ) -> Self: ...
+    def step(self, r: float, y: float) -> float: ...
+    def preset(self, u: float) -> None: ...
+    def model(self) -> dict[str, Any]: ...
+    def counters(self) -> dict[str, int]: ...
+    @property
+    def forgetting_factor(self) -> float: ...

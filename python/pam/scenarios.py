@@ -65,11 +65,20 @@ def seed001_pid(**_: object) -> seed001.PidStudy:
     return seed001.pid_study()
 
 
+def seed001_rst(**_: object) -> seed001.RstStudy:
+    """Seed 001 section 4: ARX identification, poles at 0.3 +/- 0.05i, demand filter.
+
+    Eq. (1) is identified from PRBS data, the pole placement is designed on
+    the identified model and run with and without the 6 Hz demand filter."""
+    return seed001.rst_study()
+
+
 #: Scenario name -> function, for ``python -m pam``. Every result has
 #: ``summary()`` and ``plot(path)``.
 SCENARIOS: dict[str, Callable[..., Any]] = {
     "fig8": fig8_step,
     "seed001-pid": seed001_pid,
+    "seed001-rst": seed001_rst,
     "seed002-design": seed002_design,
     "seed002-frequency": seed002_frequency,
 }

@@ -150,3 +150,141 @@ def _finish(fig: Any, path: str | Path | None, show: bool) -> Any:
     else:
         plt.close(fig)
     return fig
+
+
+#: Section 4: desired closed-loop poles.
+RST_POLES = (0.3 + 0.05j, 0.3 - 0.05j)
+#: Section 4: the demand filter's cut-off (Hz).
+DEMAND_FILTER_HZ = 6.0
+#: Eq. (1): A = 1 - 1.76 z^-1 + 0.76 z^-2, B = 0.0845 z^-2.
+EQ1_A = np.array([1.0, -1.76, 0.76])
+EQ1_B = np.array([0.0, 0.0, 0.0845])
+
+
+@dataclass(frozen=True)
+class RstStudy:
+    """Seed 001 section 4: identify eq. (1), place the poles, add H."""
+
+    identified_a: FloatArray
+    identified_b: FloatArray
+    poles: NDArray[np.complex128]
+    """Closed-loop poles of the design on the identified model (no filter)."""
+    poles_filtered: NDArray[np.complex128]
+    reference: FloatArray = field(repr=False)
+    y_plain: FloatArray = field(repr=False)
+    y_filtered: FloatArray = field(repr=False)
+    u_plain: FloatArray = field(repr=False)
+    u_filtered: FloatArray = field(repr=False)
+    reference_response_gap: float
+    """Largest |y_plain - y_filtered| for the noise-free step (rad)."""
+    noise_std: float
+
+    @property
+    def settled(self) -> slice:
+        return slice(len(self.reference) // 2 + 100, None)
+
+    @property
+    def control_noise_ratio(self) -> float:
+        """std of u without H / with H, on the settled, noisy part."""
+        s = self.settled
+        return float(np.std(self.u_plain[s]) / np.std(self.u_filtered[s]))
+
+    def summary(self) -> str:
+        a, b = self.identified_a, self.identified_b
+        return (
+            f"identified A = [1, {a[0]:.4f}, {a[1]:.4f}], B = {b[0]:.4f} z^-2 (eq. 1: -1.76, 0.76, 0.0845)\n"
+            f"  closed-loop poles: {', '.join(f'{p.real:.3f}{p.imag:+.3f}j' for p in self.poles if abs(p) > 1e-6)}"
+            f"; with H the filter pole joins them at {max(abs(p) for p in self.poles_filtered):.4f}\n"
+            f"  noise-free step responses with and without H differ by {self.reference_response_gap:.1e} rad; "
+            f"with {self.noise_std * 1e3:.1f} mrad measurement noise the control signal's std drops "
+            f"{self.control_noise_ratio:.1f}x with H"
+        )
+
+    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+        import matplotlib
+
+        if not show:
+            matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        t = np.arange(len(self.reference)) * TS
+        fig, (ax_y, ax_u) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+        ax_y.plot(t, self.reference, "--", color="0.4", label="demand")
+        ax_y.plot(t, self.y_plain, color="C0", lw=1, label="without H filter")
+        ax_y.plot(t, self.y_filtered, color="C1", lw=1, label="with H filter (6 Hz)")
+        ax_y.set_ylabel("measured joint angle (rad)")
+        ax_y.grid(True, alpha=0.3)
+        ax_y.legend(fontsize=8)
+        ax_u.plot(t, self.u_plain, color="C0", lw=0.8, label="without H filter")
+        ax_u.plot(t, self.u_filtered, color="C1", lw=0.8, label="with H filter")
+        ax_u.set_ylabel("control signal (V)")
+        ax_u.set_xlabel("time (s)")
+        ax_u.grid(True, alpha=0.3)
+        ax_u.legend(fontsize=8)
+        fig.suptitle(
+            f"Seed 001 Fig. 7: pole placement (0.3 +/- 0.05i) with and without the demand filter; "
+            f"u noise {self.control_noise_ratio:.1f}x lower",
+            fontsize=10,
+        )
+        fig.tight_layout()
+        return _finish(fig, path, show)
+
+
+def _closed_loop(
+    controller: _pam.RstController, reference: FloatArray, *, noise_std: float, seed: int
+) -> tuple[FloatArray, FloatArray]:
+    plant = _pam.ArxPlant("seed001", measurement_noise=noise_std, seed=seed)
+    y = np.empty_like(reference)
+    u = np.empty_like(reference)
+    reading = plant.output
+    for k, r in enumerate(reference):
+        u[k] = controller.step(float(r), reading)
+        reading = plant.step(u[k])
+        y[k] = reading
+    return y, u
+
+
+def rst_study(*, noise_std: float = 2e-3, samples: int = 2000, seed: int = 3) -> RstStudy:
+    """Identifies eq. (1) from PRBS data of the ARX plant, designs the pole
+    placement for 0.3 +/- 0.05i on the identified model, and runs a 0.2 rad
+    step with and without the 6 Hz demand filter, first noise-free (the
+    reference responses must coincide), then with measurement noise."""
+    rng = np.random.default_rng(seed)
+    plant = _pam.ArxPlant("seed001", equation_noise=1e-4, seed=seed)
+    u_id = 0.2 * np.sign(rng.standard_normal(samples))
+    y_id = np.empty(samples)
+    reading = plant.output
+    for k, v in enumerate(u_id):
+        y_id[k] = reading
+        reading = plant.step(float(v))
+    fit = _pam.identify_arx(u_id, y_id, na=2, nb=1, delay=2)
+    a = np.concatenate([[1.0], fit["a"]])
+    b = np.concatenate([[0.0, 0.0], fit["b"]])
+    am = np.real(np.poly(RST_POLES))
+
+    def controller(filtered: bool) -> _pam.RstController:
+        return _pam.RstController(a, b, am, ts=TS, demand_filter_hz=DEMAND_FILTER_HZ if filtered else None)
+
+    def characteristic_roots(c: _pam.RstController) -> NDArray[np.complex128]:
+        char = np.polynomial.polynomial.polyadd(np.convolve(a, c.r), np.convolve(b, c.g))
+        return _pam.poly_roots(char)
+
+    n = 300
+    reference = np.where(np.arange(2 * n) < 50, 0.0, 0.2)
+    quiet_plain, _ = _closed_loop(controller(False), reference, noise_std=0.0, seed=seed)
+    quiet_filtered, _ = _closed_loop(controller(True), reference, noise_std=0.0, seed=seed)
+    y_plain, u_plain = _closed_loop(controller(False), reference, noise_std=noise_std, seed=seed)
+    y_filtered, u_filtered = _closed_loop(controller(True), reference, noise_std=noise_std, seed=seed)
+    return RstStudy(
+        identified_a=np.asarray(fit["a"]),
+        identified_b=np.asarray(fit["b"]),
+        poles=characteristic_roots(controller(False)),
+        poles_filtered=characteristic_roots(controller(True)),
+        reference=reference,
+        y_plain=y_plain,
+        y_filtered=y_filtered,
+        u_plain=u_plain,
+        u_filtered=u_filtered,
+        reference_response_gap=float(np.max(np.abs(quiet_plain - quiet_filtered))),
+        noise_std=noise_std,
+    )

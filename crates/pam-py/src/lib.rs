@@ -18,6 +18,7 @@ use pam_core::pneumatics::Iso6358;
 use pam_core::rig::{Plane, RigConfig, RigState, Seed000Rig, SensorConfig, Sensors};
 use pam_core::setpoint::Setpoint;
 use pam_core::sim::{Simulator, Trace};
+mod design;
 mod linear;
 mod plants;
 
@@ -818,6 +819,7 @@ fn _pam(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCascadeLoop>()?;
     m.add_class::<PySetpoint>()?;
     linear::register(m)?;
+    design::register(m)?;
     plants::register(m)?;
     Ok(())
 }

@@ -1,0 +1,225 @@
+//! Bindings of the RST pole-placement controller (seeds 001, 002) and
+//! seed 002's adaptive pole-placement loop. Conversion and forwarding only.
+
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
+use pam_core::adaptive::{AdaptiveConfig, Regressors, Seed002Adaptive};
+use pam_core::diophantine::SYLVESTER_CAPACITY;
+use pam_core::poly::Poly;
+use pam_core::rst::{demand_filter, DesignOrder, RstConfig, RstController, RstLaw};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::{bad, KernelError};
+
+const N: usize = SYLVESTER_CAPACITY;
+/// Polynomial capacity of seed 002's adaptive loop (its `Seed002Adaptive` alias).
+const ADAPTIVE_N: usize = 12;
+
+fn poly(
+    name: &'static str,
+    coeffs: PyArrayLike1<'_, f64, AllowTypeChange>,
+) -> PyResult<Poly<f64, N>> {
+    let c: Vec<f64> = coeffs.as_array().iter().copied().collect();
+    if c.is_empty() {
+        return Err(bad(name, "needs at least one coefficient"));
+    }
+    Poly::from_slice(&c).map_err(|e| KernelError(e.renamed(name)).into())
+}
+
+fn order_from(order: &str, np: usize) -> PyResult<DesignOrder> {
+    match order {
+        "minimum" => Ok(DesignOrder::Minimum),
+        "high" => Ok(DesignOrder::High { np }),
+        _ => Err(bad("order", "must be 'minimum' or 'high'")),
+    }
+}
+
+fn coeffs<'py>(py: Python<'py>, p: &Poly<f64, N>) -> Bound<'py, PyArray1<f64>> {
+    p.coeffs().to_vec().into_pyarray(py)
+}
+
+/// An RST pole-placement controller `R u = H r - G y` designed for the
+/// plant `A y = B u` and the closed-loop polynomial `t` (seed 002 eq.
+/// 12-17), optionally with seed 001's demand filter (a first-order low-pass
+/// of `demand_filter_hz`, which shapes only the response to measurement
+/// noise).
+#[pyclass(name = "RstController", module = "pam._pam")]
+struct PyRstController {
+    inner: RstController<f64, N>,
+}
+
+#[pymethods]
+impl PyRstController {
+    #[new]
+    #[pyo3(signature = (a, b, t, *, ts, integrator = false, order = "minimum", np = 2,
+        demand_filter_hz = None, u_min = f64::NEG_INFINITY, u_max = f64::INFINITY))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        a: PyArrayLike1<'_, f64, AllowTypeChange>,
+        b: PyArrayLike1<'_, f64, AllowTypeChange>,
+        t: PyArrayLike1<'_, f64, AllowTypeChange>,
+        ts: f64,
+        integrator: bool,
+        order: &str,
+        np: usize,
+        demand_filter_hz: Option<f64>,
+        u_min: f64,
+        u_max: f64,
+    ) -> PyResult<Self> {
+        let (a, b, t) = (poly("a", a)?, poly("b", b)?, poly("t", t)?);
+        let order = order_from(order, np)?;
+        let law = match demand_filter_hz {
+            None => RstLaw::from_design(&a, &b, &t, order, integrator),
+            Some(hz) => {
+                let filter = demand_filter(hz, ts).map_err(|e| {
+                    KernelError(e.renamed(match e.parameter() {
+                        "cutoff_hz" => "demand_filter_hz",
+                        other => other,
+                    }))
+                })?;
+                RstLaw::with_demand_filter(&a, &b, &t, &filter, order, integrator)
+            }
+        }
+        .map_err(KernelError)?;
+        let config = RstConfig::builder(ts, law)
+            .limits(u_min, u_max)
+            .build()
+            .map_err(|e| {
+                KernelError(e.renamed(match e.parameter() {
+                    "out_min" | "min" => "u_min",
+                    "out_max" | "max" => "u_max",
+                    other => other,
+                }))
+            })?;
+        Ok(Self {
+            inner: RstController::new(config),
+        })
+    }
+
+    /// One sample: reference and measurement in, command out.
+    fn step(&mut self, r: f64, y: f64) -> f64 {
+        self.inner.step(r, y)
+    }
+
+    /// Bumpless start holding the command `u`.
+    fn preset(&mut self, u: f64) -> PyResult<()> {
+        Ok(self
+            .inner
+            .preset(u)
+            .map_err(|e| KernelError(e.renamed("u")))?)
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    /// F (monic).
+    #[getter]
+    fn f<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        coeffs(py, self.inner.config().law().f())
+    }
+
+    /// G.
+    #[getter]
+    fn g<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        coeffs(py, self.inner.config().law().g())
+    }
+
+    /// H (a constant, or the scaled demand filter).
+    #[getter]
+    fn h<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        coeffs(py, self.inner.config().law().h())
+    }
+
+    /// R = (1 - z^-1) F with the integrator, F without.
+    #[getter]
+    fn r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        coeffs(py, self.inner.config().law().r())
+    }
+
+    /// H(1), the static gain from the reference.
+    #[getter]
+    fn reference_gain(&self) -> f64 {
+        self.inner.config().law().reference_gain()
+    }
+}
+
+/// Seed 002's adaptive pole-placement loop: per sample read, command,
+/// update the ARX model (square-root RLS, variable forgetting), redesign.
+#[pyclass(name = "AdaptiveController", module = "pam._pam")]
+struct PyAdaptiveController {
+    inner: Seed002Adaptive<f64>,
+}
+
+#[pymethods]
+impl PyAdaptiveController {
+    #[new]
+    #[pyo3(signature = (*, order = "high", np = 2, regressors = "high_pass"))]
+    fn new(order: &str, np: usize, regressors: &str) -> PyResult<Self> {
+        let base = AdaptiveConfig::<f64, ADAPTIVE_N>::seed_002().map_err(KernelError)?;
+        let regressors = match regressors {
+            "high_pass" => Regressors::HighPass { pole: 0.9 },
+            "levels" => Regressors::Levels,
+            _ => return Err(bad("regressors", "must be 'high_pass' or 'levels'")),
+        };
+        let config = AdaptiveConfig::builder(base.ts(), *base.td(), *base.rls())
+            .order(order_from(order, np)?)
+            .limits(base.limits().0, base.limits().1)
+            .regressors(regressors)
+            .safeguards(*base.safeguards())
+            .build()
+            .map_err(KernelError)?;
+        let initial = pam_core::adaptive::seed_002_model().map_err(KernelError)?;
+        let inner = Seed002Adaptive::new(config, &initial).map_err(KernelError)?;
+        Ok(Self { inner })
+    }
+
+    /// One 25 ms sample: reference and reading (V) in, duty cycle out.
+    fn step(&mut self, r: f64, y: f64) -> f64 {
+        self.inner.step(r, y)
+    }
+
+    /// Bumpless start holding the duty `u`.
+    fn preset(&mut self, u: f64) -> PyResult<()> {
+        Ok(self
+            .inner
+            .preset(u)
+            .map_err(|e| KernelError(e.renamed("u")))?)
+    }
+
+    /// The estimated model: `a`, `b`, `d`.
+    fn model<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.inner.model();
+        let d = PyDict::new(py);
+        d.set_item("a", m.a().to_vec().into_pyarray(py))?;
+        d.set_item("b", m.b().to_vec().into_pyarray(py))?;
+        d.set_item("d", m.offset())?;
+        Ok(d)
+    }
+
+    /// Outcome counts since the start: steps, redesigns, projections,
+    /// frozen, refused.
+    fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = self.inner.counters();
+        let d = PyDict::new(py);
+        d.set_item("steps", c.steps)?;
+        d.set_item("redesigns", c.redesigns)?;
+        d.set_item("projections", c.projections)?;
+        d.set_item("frozen", c.frozen)?;
+        d.set_item("refused", c.refused)?;
+        Ok(d)
+    }
+
+    /// The RLS forgetting factor now.
+    #[getter]
+    fn forgetting_factor(&self) -> f64 {
+        self.inner.rls().lambda()
+    }
+}
+
+/// Registers this module's classes.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRstController>()?;
+    m.add_class::<PyAdaptiveController>()?;
+    Ok(())
+}
