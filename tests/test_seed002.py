@@ -75,3 +75,42 @@ def test_cli_runs_both(tmp_path, capsys) -> None:
         assert main([name, "--out", str(tmp_path / f"{name}.png")]) == 0
         assert (tmp_path / f"{name}.png").exists()
     assert "H = G(1) = 0.0425" in capsys.readouterr().out
+
+
+@pytest.fixture(scope="module")
+def adaptive() -> seed002.AdaptiveStudy:
+    return seed002.adaptive_study()
+
+
+def test_adaptive_loop_tracks_through_supply_and_load_changes(adaptive: seed002.AdaptiveStudy) -> None:
+    for name, (y, u) in adaptive.runs.items():
+        assert np.all(np.isfinite(y)) and np.all((u >= 0) & (u <= 1)), name
+        assert np.max(adaptive.settled_errors(name)) < 5e-3, name
+
+
+def test_minimum_order_design_chatters_more(adaptive: seed002.AdaptiveStudy) -> None:
+    """Fig. 6's 10-20 Hz loop gain shows as duty-cycle activity."""
+    assert adaptive.duty_activity("minimum order") > 1.5 * adaptive.duty_activity("high order")
+
+
+def test_sinusoid_response_rolls_off(adaptive: seed002.AdaptiveStudy) -> None:
+    gains = [adaptive.sine_gain[hz] for hz in seed002.SINE_HZ]
+    assert 0.8 < gains[0] < 1.2
+    assert gains[0] > gains[1] > gains[2] > 0.2
+
+
+def test_rls_identifies_table_3_from_its_own_data() -> None:
+    plant = pam.ArxPlant("seed002", equation_noise=0.002, seed=7)
+    u0 = plant.start_at_equilibrium(1.0)
+    rng = np.random.default_rng(7)
+    u = np.clip(u0 + 0.1 * np.sign(rng.standard_normal(20_000)), 0.0, 1.0)
+    y = np.empty_like(u)
+    reading = plant.output
+    for k, v in enumerate(u):
+        y[k] = reading
+        reading = plant.step(float(v))
+    rls = pam.Rls(na=3, nb=3, delay=3, offset=True)
+    rls.run(u, y)
+    m = rls.model()
+    np.testing.assert_allclose(m["a"], seed002.A[1:], atol=0.03)
+    np.testing.assert_allclose(m["b"], seed002.B[3:], atol=0.005)

@@ -73,12 +73,21 @@ def seed001_rst(**_: object) -> seed001.RstStudy:
     return seed001.rst_study()
 
 
+def seed002_adaptive(**_: object) -> seed002.AdaptiveStudy:
+    """Seed 002 Fig. 7-13: adaptive pole placement on the simulated PWM elbow.
+
+    Square-wave tracking with the minimum- and high-order designs through a
+    supply step and a load on/off, a smoothed square wave, and sinusoids."""
+    return seed002.adaptive_study()
+
+
 #: Scenario name -> function, for ``python -m pam``. Every result has
 #: ``summary()`` and ``plot(path)``.
 SCENARIOS: dict[str, Callable[..., Any]] = {
     "fig8": fig8_step,
     "seed001-pid": seed001_pid,
     "seed001-rst": seed001_rst,
+    "seed002-adaptive": seed002_adaptive,
     "seed002-design": seed002_design,
     "seed002-frequency": seed002_frequency,
 }

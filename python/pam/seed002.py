@@ -189,6 +189,168 @@ def frequency(n: int = 400) -> Frequency:
     )
 
 
+#: Fig. 7-12 test sequence on the PWM elbow: (start time s, event).
+ADAPTIVE_EVENTS = ((32.0, "supply 200 -> 300 kPa"), (64.0, "load +0.325 kg"), (80.0, "load removed"))
+ADAPTIVE_DURATION = 96.0
+#: Duty cycle that holds the elbow near 1 V at 200 kPa (the first reference).
+START_DUTY = 0.22
+SQUARE_LOW, SQUARE_HIGH, SQUARE_PERIOD = 1.0, 1.6, 16.0
+SINE_HZ = (0.15, 0.31, 0.62)
+SINE_MEAN, SINE_AMPLITUDE, SINE_DURATION = 1.3, 0.25, 40.0
+
+
+def square_wave(t: FloatArray, *, smoothed: bool = False) -> FloatArray:
+    """The square-wave reference (V); smoothed: through a first-order lag of
+    0.5 s, as a demand filter would shape it."""
+    r = np.where((t // (SQUARE_PERIOD / 2)) % 2 == 0, SQUARE_LOW, SQUARE_HIGH)
+    if smoothed:
+        alpha = 1.0 - np.exp(-TS / 0.5)
+        out = np.empty_like(r)
+        acc = r[0]
+        for k, v in enumerate(r):
+            acc += alpha * (v - acc)
+            out[k] = acc
+        r = out
+    return r
+
+
+def run_adaptive(
+    reference: FloatArray,
+    *,
+    order: str = "high",
+    events: bool = True,
+    regressors: str = "high_pass",
+) -> tuple[FloatArray, FloatArray, _pam.AdaptiveController]:
+    """The adaptive loop on the PWM elbow, one 25 ms sample per reference
+    entry, with the supply and load changes of ``ADAPTIVE_EVENTS`` when
+    ``events``. Returns (sensor volts, duty, controller)."""
+    elbow = _pam.PwmElbow(supply_kpa=200.0)
+    controller = _pam.AdaptiveController(order=order, regressors=regressors)  # type: ignore[arg-type]
+    # start at rest near the first reference: settle open loop at the duty
+    # that holds about 1 V, and start the controller bumplessly from it
+    y = elbow.settle(START_DUTY, 400, 1)
+    controller.preset(START_DUTY)
+    ys, us = np.empty_like(reference), np.empty_like(reference)
+    changes = {int(round(t0 / TS)): name for t0, name in ADAPTIVE_EVENTS} if events else {}
+    for k, r in enumerate(reference):
+        event = changes.get(k)
+        if event is not None:
+            if event.startswith("supply"):
+                elbow.set_supply_kpa(300.0)
+            elif event.startswith("load +"):
+                elbow.set_load(0.325)
+            else:
+                elbow.set_load(0.0)
+        us[k] = controller.step(float(r), y)
+        y = elbow.step(us[k])
+        ys[k] = y
+    return ys, us, controller
+
+
+@dataclass(frozen=True)
+class AdaptiveStudy:
+    """Seed 002 Fig. 7-13: the adaptive loop on the simulated PWM elbow."""
+
+    time: FloatArray
+    reference: FloatArray
+    runs: dict[str, tuple[FloatArray, FloatArray]]
+    """name -> (sensor volts, duty) for the square-wave runs."""
+    sine_gain: dict[float, float]
+    """Closed-loop amplitude ratio at each test frequency."""
+    sine_lag_deg: dict[float, float]
+    counters: dict[str, dict[str, int]]
+
+    def settled_errors(self, name: str) -> FloatArray:
+        """Mean |r - y| over the last 2 s of every half period (V)."""
+        y, _ = self.runs[name]
+        ref = square_wave(self.time, smoothed=name.endswith("smoothed"))
+        half = SQUARE_PERIOD / 2
+        errs = []
+        for start in np.arange(0.0, ADAPTIVE_DURATION, half):
+            window = (self.time >= start + half - 2.0) & (self.time < start + half)
+            errs.append(float(np.mean(np.abs(ref[window] - y[window]))))
+        return np.array(errs)
+
+    def duty_activity(self, name: str) -> float:
+        """RMS sample-to-sample change of the duty cycle: high-frequency
+        control activity (the minimum-order design's 10-20 Hz loop gain)."""
+        _, u = self.runs[name]
+        return float(np.sqrt(np.mean(np.diff(u) ** 2)))
+
+    def summary(self) -> str:
+        lines = []
+        for name in self.runs:
+            e = self.settled_errors(name)
+            c = self.counters[name]
+            lines.append(
+                f"{name}: settled error max {e.max() * 1e3:.1f} mV over {len(e)} half periods "
+                f"(supply step, load on/off included); duty activity {self.duty_activity(name) * 1e3:.2f} "
+                f"per mille per sample; {c['redesigns']} redesigns, {c['refused']} refused"
+            )
+        lines.append(
+            "sinusoids: "
+            + ", ".join(f"{hz} Hz gain {self.sine_gain[hz]:.2f} lag {self.sine_lag_deg[hz]:.0f} deg" for hz in SINE_HZ)
+        )
+        return "\n  ".join(lines)
+
+    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+        import matplotlib
+
+        if not show:
+            matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, (ax_y, ax_u) = plt.subplots(2, 1, figsize=(11, 7), sharex=True)
+        ax_y.plot(self.time, self.reference, "--", color="0.4", lw=1, label="reference")
+        for (name, (y, u)), color in zip(self.runs.items(), ("C0", "C1", "C2")):
+            ax_y.plot(self.time, y, color=color, lw=1, label=name)
+            ax_u.plot(self.time, u, color=color, lw=0.7, label=name)
+        for t0, event in ADAPTIVE_EVENTS:
+            for ax in (ax_y, ax_u):
+                ax.axvline(t0, color="0.6", lw=0.8)
+            ax_y.annotate(event, (t0, SQUARE_HIGH + 0.12), fontsize=8, rotation=0, ha="left")
+        ax_y.set_ylabel("position sensor (V)")
+        ax_y.set_ylim(0.7, SQUARE_HIGH + 0.3)
+        ax_y.grid(True, alpha=0.3)
+        ax_y.legend(fontsize=8, loc="lower right")
+        ax_u.set_ylabel("duty cycle")
+        ax_u.set_xlabel("time (s)")
+        ax_u.grid(True, alpha=0.3)
+        fig.suptitle("Seed 002 Fig. 7-12: adaptive pole placement on the PWM elbow (Ts = 25 ms)")
+        fig.tight_layout()
+        return _finish(fig, path, show)
+
+
+def adaptive_study() -> AdaptiveStudy:
+    """Square-wave (and smoothed) tracking through the supply and load
+    changes with the minimum- and high-order designs, then sinusoids at
+    0.15, 0.31 and 0.62 Hz (Fig. 13)."""
+    t = np.arange(int(round(ADAPTIVE_DURATION / TS))) * TS
+    reference = square_wave(t)
+    runs: dict[str, tuple[FloatArray, FloatArray]] = {}
+    counters: dict[str, dict[str, int]] = {}
+    for name, order, smoothed in (
+        ("high order", "high", False),
+        ("minimum order", "minimum", False),
+        ("high order, smoothed", "high", True),
+    ):
+        y, u, c = run_adaptive(square_wave(t, smoothed=smoothed), order=order)
+        runs[name] = (y, u)
+        counters[name] = c.counters()
+    gains: dict[float, float] = {}
+    lags: dict[float, float] = {}
+    ts_sine = np.arange(int(round(SINE_DURATION / TS))) * TS
+    for hz in SINE_HZ:
+        r = SINE_MEAN + SINE_AMPLITUDE * np.sin(2 * np.pi * hz * ts_sine)
+        y, _, _ = run_adaptive(r, events=False)
+        late = ts_sine >= SINE_DURATION / 2
+        basis = np.exp(-2j * np.pi * hz * ts_sine[late])
+        ratio = np.sum((y[late] - y[late].mean()) * basis) / np.sum((r[late] - r[late].mean()) * basis)
+        gains[hz] = float(abs(ratio))
+        lags[hz] = float(-np.degrees(np.angle(ratio)))
+    return AdaptiveStudy(t, reference, runs, gains, lags, counters)
+
+
 def _finish(fig: Any, path: str | Path | None, show: bool) -> Any:
     import matplotlib.pyplot as plt
 
