@@ -43,7 +43,7 @@ stubtest: build
 	$(PY) -m mypy.stubtest pam._pam
 
 bench: build
-	cargo bench -p pam-core --bench ticks
+	cargo bench -p pam-core --bench ticks --bench adaptive
 	$(PY) benches/compare.py
 
 lint:
