@@ -43,6 +43,14 @@ def plot_run(run: Run, path: str | Path | None = None, *, show: bool = False) ->
     ax_v.grid(True, alpha=0.3)
     ax_v.legend(loc="best", fontsize=8)
     fig.tight_layout()
+    return finish(fig, path, show=show)
+
+
+def finish(fig: Any, path: str | Path | None, *, show: bool) -> Any:
+    """Writes ``fig`` to ``path`` (PNG, parents created) when given, then
+    shows or closes it. Returns the figure."""
+    import matplotlib.pyplot as plt
+
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=110)

@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pam import _pam
+from pam.plot import finish
 from pam.tuning import SimplexResult, iste, nelder_mead
 
 FloatArray = NDArray[np.float64]
@@ -114,7 +115,7 @@ class PidStudy:
         axes[0].set_ylabel("joint 3 angle (rad)")
         fig.suptitle("Seed 001 Fig. 4: PID tuned by downhill simplex on ISTE, +/-0.3 rad steps")
         fig.tight_layout()
-        return _finish(fig, path, show)
+        return finish(fig, path, show=show)
 
 
 def pid_study(initial: tuple[float, float, float] = (1.0, 0.5, 0.02)) -> PidStudy:
@@ -138,18 +139,6 @@ def pid_study(initial: tuple[float, float, float] = (1.0, 0.5, 0.02)) -> PidStud
         )
     return PidStudy(plain=results[0], linearised=results[1])
 
-
-def _finish(fig: Any, path: str | Path | None, show: bool) -> Any:
-    import matplotlib.pyplot as plt
-
-    if path is not None:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
-    if show:
-        plt.show()
-    else:
-        plt.close(fig)
-    return fig
 
 
 #: Section 4: desired closed-loop poles.
@@ -227,7 +216,7 @@ class RstStudy:
             fontsize=10,
         )
         fig.tight_layout()
-        return _finish(fig, path, show)
+        return finish(fig, path, show=show)
 
 
 def _closed_loop(

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pam import _pam
+from pam.plot import finish
 
 FloatArray = NDArray[np.float64]
 
@@ -111,7 +112,7 @@ class Design:
             ax.legend(fontsize=8)
         fig.suptitle("Seed 002 pole-placement controllers: computed vs printed")
         fig.tight_layout()
-        return _finish(fig, path, show)
+        return finish(fig, path, show=show)
 
 
 def design() -> Design:
@@ -173,7 +174,7 @@ class Frequency:
         ax_b.legend(fontsize=8)
         fig.suptitle("Seed 002 Fig. 6: loop gain of the minimum- and high-order controllers")
         fig.tight_layout()
-        return _finish(fig, path, show)
+        return finish(fig, path, show=show)
 
 
 def frequency(n: int = 400) -> Frequency:
@@ -318,7 +319,7 @@ class AdaptiveStudy:
         ax_u.grid(True, alpha=0.3)
         fig.suptitle("Seed 002 Fig. 7-12: adaptive pole placement on the PWM elbow (Ts = 25 ms)")
         fig.tight_layout()
-        return _finish(fig, path, show)
+        return finish(fig, path, show=show)
 
 
 def adaptive_study() -> AdaptiveStudy:
@@ -349,16 +350,3 @@ def adaptive_study() -> AdaptiveStudy:
         gains[hz] = float(abs(ratio))
         lags[hz] = float(-np.degrees(np.angle(ratio)))
     return AdaptiveStudy(t, reference, runs, gains, lags, counters)
-
-
-def _finish(fig: Any, path: str | Path | None, show: bool) -> Any:
-    import matplotlib.pyplot as plt
-
-    if path is not None:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
-    if show:
-        plt.show()
-    else:
-        plt.close(fig)
-    return fig

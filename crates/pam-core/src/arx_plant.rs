@@ -1,6 +1,6 @@
 //! Discrete ARX plants with noise: the published linear models of seed 002
 //! (Caldwell et al., eq. 11 / Table 3) and seed 001 (Richardson et al.,
-//! eq. 1) as simulators, plus the [`WhiteNoise`] generator they use.
+//! eq. 1) as simulators, with noise from [`crate::noise::WhiteNoise`].
 //!
 //! # Model
 //!
@@ -31,96 +31,10 @@
 //! Default noise levels are engineering estimates, not the papers':
 //! [`SEED002_EQUATION_NOISE`] and [`SEED001_MEASUREMENT_NOISE`].
 
-use crate::error::{finite, non_negative, Error};
+use crate::error::{finite, Error};
 use crate::identify::{ArxModel, ArxStructure};
+use crate::noise::WhiteNoise;
 use crate::real::Real;
-
-/// Zero-mean white Gaussian noise of a given standard deviation from a
-/// seeded splitmix64 generator (Box-Muller, both samples of each pair
-/// used). `Copy`; [`WhiteNoise::reset`] restarts the sequence.
-///
-/// The same generator as `rig::Sensors` uses for its pressure noise
-/// (which could reuse this type).
-#[derive(Copy, Clone, Debug, PartialEq)]
-pub struct WhiteNoise<T> {
-    std: T,
-    seed: u64,
-    rng: u64,
-    spare: Option<T>,
-}
-
-impl<T: Real> WhiteNoise<T> {
-    /// Noise of standard deviation `std` (>= 0; 0 gives exact zeros) from
-    /// `seed`.
-    pub fn new(std: T, seed: u64) -> Result<Self, Error> {
-        Ok(Self {
-            std: non_negative("noise_std", std)?,
-            seed,
-            rng: seed,
-            spare: None,
-        })
-    }
-
-    /// No noise.
-    pub fn off() -> Self {
-        Self {
-            std: T::zero(),
-            seed: 0,
-            rng: 0,
-            spare: None,
-        }
-    }
-
-    /// Standard deviation.
-    pub fn std(&self) -> T {
-        self.std
-    }
-
-    /// The seed the sequence restarts from.
-    pub fn seed(&self) -> u64 {
-        self.seed
-    }
-
-    /// Restarts the sequence.
-    pub fn reset(&mut self) {
-        self.rng = self.seed;
-        self.spare = None;
-    }
-
-    /// splitmix64 mapped to (0, 1]: never zero, so the logarithm is finite.
-    fn next_uniform(&mut self) -> f64 {
-        self.rng = self.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.rng;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 1.0) / (1u64 << 53) as f64
-    }
-
-    /// One standard normal sample (Box-Muller, the second of each pair is
-    /// kept for the next call).
-    pub fn standard_normal(&mut self) -> T {
-        if let Some(s) = self.spare.take() {
-            return s;
-        }
-        let u1 = T::lit(self.next_uniform());
-        let u2 = T::lit(self.next_uniform());
-        let radius = (T::lit(-2.0) * u1.ln()).sqrt();
-        let (s, c) = (T::two_pi() * u2).sin_cos();
-        self.spare = Some(radius * s);
-        radius * c
-    }
-
-    /// One sample of standard deviation [`WhiteNoise::std`]; exactly 0
-    /// (without advancing the generator) when the deviation is 0.
-    pub fn sample(&mut self) -> T {
-        if self.std > T::zero() {
-            self.standard_normal() * self.std
-        } else {
-            T::zero()
-        }
-    }
-}
 
 /// Noise levels and seed of an [`ArxPlant`].
 #[derive(Copy, Clone, Debug, PartialEq)]

@@ -72,11 +72,11 @@
 //! State `[angle (rad), velocity (rad/s), pressure (absolute Pa)]`; input:
 //! `true` while the valve connects the muscles to the supply.
 
-use crate::arx_plant::WhiteNoise;
 use crate::caldwell::CaldwellMuscle;
 use crate::error::{finite, in_range, non_negative, positive, Error};
 use crate::integrate::{rk4_step, Plant};
 use crate::muscle::MuscleModel;
+use crate::noise::WhiteNoise;
 use crate::pneumatics::{Iso6358, Pneumatics};
 use crate::real::{Real, DEG_PER_RAD};
 use nalgebra::SVector;

@@ -54,9 +54,10 @@
 //! Joint state `[theta (rad), omega (rad/s)]`; the continuous plant's input
 //! is the valve voltage `u_act` (V).
 
-use crate::arx_plant::{WhiteNoise, SEED001_A, SEED001_B, SEED001_SAMPLE_TIME};
+use crate::arx_plant::{SEED001_A, SEED001_B, SEED001_SAMPLE_TIME};
 use crate::error::{finite, in_range, non_negative, positive, Error};
 use crate::integrate::{rk4_step, Plant};
+use crate::noise::WhiteNoise;
 use crate::real::Real;
 use nalgebra::SVector;
 

@@ -32,6 +32,7 @@ pub mod identify;
 pub mod integrate;
 pub mod joint001;
 pub mod muscle;
+pub mod noise;
 pub mod pid;
 pub mod pipeline;
 pub mod pneumatics;

@@ -13,6 +13,7 @@
 use crate::error::{finite, in_range, non_negative, positive, Error};
 use crate::integrate::Plant;
 use crate::muscle::{Dmsp20, MuscleModel};
+use crate::noise::WhiteNoise;
 use crate::pipeline::{Measurements, MusclePair};
 use crate::pneumatics::{Pneumatics, ValveConfig};
 use crate::real::Real;
@@ -508,9 +509,8 @@ impl<T: Real> SensorConfig<T> {
 /// noisy pressures, the load cell.
 #[derive(Copy, Clone, Debug)]
 pub struct Sensors<T> {
-    config: SensorConfig<T>,
     resolution: T,
-    rng: u64,
+    pressure_noise: WhiteNoise<T>,
 }
 
 impl<T: Real> Sensors<T> {
@@ -519,17 +519,16 @@ impl<T: Real> Sensors<T> {
         if config.encoder_pulses_per_turn == 0 {
             return Err(Error::NotPositive("encoder_pulses_per_turn"));
         }
-        non_negative("pressure_noise", config.pressure_noise)?;
         Ok(Self {
             resolution: T::two_pi() / T::lit(config.encoder_pulses_per_turn as f64),
-            rng: config.seed,
-            config,
+            pressure_noise: WhiteNoise::new(config.pressure_noise, config.seed)
+                .map_err(|e| e.renamed("pressure_noise"))?,
         })
     }
 
     /// Restarts the noise sequence.
     pub fn reset(&mut self) {
-        self.rng = self.config.seed;
+        self.pressure_noise.reset();
     }
 
     /// Angle resolution of the encoder (rad per count).
@@ -542,39 +541,12 @@ impl<T: Real> Sensors<T> {
         (angle / self.resolution).round() * self.resolution
     }
 
-    /// splitmix64: a tiny, well-mixed generator that never sticks at zero.
-    fn next_uniform(&mut self) -> f64 {
-        self.rng = self.rng.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.rng;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        // (0, 1]: never zero, so the logarithm below is finite.
-        ((z >> 11) as f64 + 1.0) / (1u64 << 53) as f64
-    }
-
-    /// Two independent standard normal samples (Box-Muller).
-    fn next_normal_pair(&mut self) -> (T, T) {
-        let u1 = T::lit(self.next_uniform());
-        let u2 = T::lit(self.next_uniform());
-        let radius = (T::lit(-2.0) * u1.ln()).sqrt();
-        let (s, c) = (T::two_pi() * u2).sin_cos();
-        (radius * c, radius * s)
-    }
-
     /// A reading of `truth`.
     pub fn read(&mut self, truth: &Measurements<T>) -> Measurements<T> {
-        let noise = self.config.pressure_noise;
-        let (n_up, n_down) = if noise > T::zero() {
-            let (a, b) = self.next_normal_pair();
-            (a * noise, b * noise)
-        } else {
-            (T::zero(), T::zero())
-        };
         Measurements {
             angle: self.quantise(truth.angle),
-            pressure_up: truth.pressure_up + n_up,
-            pressure_down: truth.pressure_down + n_down,
+            pressure_up: truth.pressure_up + self.pressure_noise.sample(),
+            pressure_down: truth.pressure_down + self.pressure_noise.sample(),
             contact_force: truth.contact_force,
         }
     }

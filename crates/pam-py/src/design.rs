@@ -3,28 +3,15 @@
 
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
 use pam_core::adaptive::{AdaptiveConfig, Regressors, Seed002Adaptive};
-use pam_core::diophantine::SYLVESTER_CAPACITY;
-use pam_core::poly::Poly;
 use pam_core::rst::{demand_filter, DesignOrder, RstConfig, RstController, RstLaw};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::linear::{coeffs, poly, N};
 use crate::{bad, KernelError};
 
-const N: usize = SYLVESTER_CAPACITY;
 /// Polynomial capacity of seed 002's adaptive loop (its `Seed002Adaptive` alias).
 const ADAPTIVE_N: usize = 12;
-
-fn poly(
-    name: &'static str,
-    coeffs: PyArrayLike1<'_, f64, AllowTypeChange>,
-) -> PyResult<Poly<f64, N>> {
-    let c: Vec<f64> = coeffs.as_array().iter().copied().collect();
-    if c.is_empty() {
-        return Err(bad(name, "needs at least one coefficient"));
-    }
-    Poly::from_slice(&c).map_err(|e| KernelError(e.renamed(name)).into())
-}
 
 fn order_from(order: &str, np: usize) -> PyResult<DesignOrder> {
     match order {
@@ -32,10 +19,6 @@ fn order_from(order: &str, np: usize) -> PyResult<DesignOrder> {
         "high" => Ok(DesignOrder::High { np }),
         _ => Err(bad("order", "must be 'minimum' or 'high'")),
     }
-}
-
-fn coeffs<'py>(py: Python<'py>, p: &Poly<f64, N>) -> Bound<'py, PyArray1<f64>> {
-    p.coeffs().to_vec().into_pyarray(py)
 }
 
 /// An RST pole-placement controller `R u = H r - G y` designed for the

@@ -16,13 +16,14 @@ use pyo3::types::PyDict;
 use crate::{bad, KernelError};
 
 /// Polynomial capacity on the Python side: the solver's Sylvester size.
-const N: usize = SYLVESTER_CAPACITY;
+pub(crate) const N: usize = SYLVESTER_CAPACITY;
 /// ARX parameter capacity (na + nb + offset).
 const PARAMS: usize = 12;
 /// ARX history capacity (max(na, delay + nb - 1)).
 const HISTORY: usize = 16;
 
-fn poly(
+/// A kernel polynomial from Python coefficients `[c0, c1, ...]`.
+pub(crate) fn poly(
     name: &'static str,
     coeffs: PyArrayLike1<'_, f64, AllowTypeChange>,
 ) -> PyResult<Poly<f64, N>> {
@@ -34,7 +35,8 @@ fn poly(
     Poly::from_slice(&c).map_err(|e| KernelError(e.renamed(name)).into())
 }
 
-fn coeffs<'py>(py: Python<'py>, p: &Poly<f64, N>) -> Bound<'py, PyArray1<f64>> {
+/// A polynomial's coefficients as a numpy array.
+pub(crate) fn coeffs<'py>(py: Python<'py>, p: &Poly<f64, N>) -> Bound<'py, PyArray1<f64>> {
     p.coeffs().to_vec().into_pyarray(py)
 }
 
