@@ -218,7 +218,13 @@ impl<T: Real> CascadeConfig<T> {
             .build()
             .map_err(|e| e.renamed(pressure_name(e.parameter())))?;
         let bar = T::lit(PA_PER_BAR);
-        let allocation = CoContraction::new(p0 * bar, p_max * bar)?;
+        // Huge but finite bar values overflow in Pa: name them as given.
+        let allocation = CoContraction::new(p0 * bar, p_max * bar).map_err(|e| {
+            e.renamed(match e.parameter() {
+                "mean_pressure" => "mean_pressure_bar",
+                _ => "max_pressure_bar",
+            })
+        })?;
         let stages = Chain::new(
             Chain::new(
                 PositionStage {
@@ -376,5 +382,9 @@ mod tests {
             c.build().err(),
             Some(Error::Inconsistent("mean_pressure_bar"))
         );
+        // finite in bar, infinite in Pa
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.max_pressure_bar = 1e304;
+        assert_eq!(c.build().err(), Some(Error::NonFinite("max_pressure_bar")));
     }
 }

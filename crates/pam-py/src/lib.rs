@@ -706,9 +706,9 @@ fn simulate<'py>(
     duration: f64,
     plant_dt: f64,
     initial_angle_deg: Option<f64>,
-    encoder_pulses_per_turn: i64,
+    encoder_pulses_per_turn: i128,
     pressure_noise_bar: f64,
-    seed: i64,
+    seed: i128,
 ) -> PyResult<Bound<'py, PyDict>> {
     let encoder_pulses_per_turn = u32::try_from(encoder_pulses_per_turn)
         .ok()
@@ -719,7 +719,8 @@ fn simulate<'py>(
                 "must be a whole number from 1 to 2**32 - 1",
             )
         })?;
-    let seed = u64::try_from(seed).map_err(|_| bad("seed", "must not be negative"))?;
+    let seed = u64::try_from(seed)
+        .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
     let ts = r#loop.config.ts;
     let ticks = pam_core::error::positive("duration", duration).map_err(KernelError)? / ts;
     if ticks > MAX_TICKS {
