@@ -8,6 +8,7 @@ copy is used, so the suite also runs straight from a checkout.
 from __future__ import annotations
 
 import math
+import os
 import pathlib
 import sys
 
@@ -31,7 +32,10 @@ settings.register_profile(
     suppress_health_check=[HealthCheck.too_slow],
     derandomize=False,
 )
-settings.load_profile("pam")
+# CI replays the same examples on every run, so a landing is judged on
+# reproducible evidence; local runs keep exploring new random examples.
+settings.register_profile("ci", parent=settings.get_profile("pam"), derandomize=True)
+settings.load_profile("ci" if os.environ.get("CI") else "pam")
 
 #: Keys of ``pam.Rig().parameters()`` that the reference does not take as
 #: model inputs (derived or documented constants, checked separately).
