@@ -252,10 +252,14 @@ mod tests {
     proptest! {
         #[test]
         fn f32_flow_tracks_f64(p_from in 1e5f64..8e5, ratio in 0.0f64..1.2, opening in 0.0f64..1.0) {
-            let a = Iso6358::<f64>::new(2.7e-8, 0.3).unwrap().mass_flow(p_from, ratio * p_from, 293.15, opening);
+            let o = Iso6358::<f64>::new(2.7e-8, 0.3).unwrap();
+            let a = o.mass_flow(p_from, ratio * p_from, 293.15, opening);
             let b = Iso6358::<f32>::new(2.7e-8, 0.3).unwrap()
                 .mass_flow(p_from as f32, (ratio * p_from) as f32, 293.15, opening as f32) as f64;
-            prop_assert!((a - b).abs() < 1e-4 * a.abs() + 1e-9, "{a} vs {b}");
+            // Near ratio 1 the flow depends on 1 - p_to/p_from, which f32
+            // resolves only to ~1e-7 absolute: judge against the flow scale.
+            let scale = o.mass_flow(p_from, 0.0, 293.15, opening);
+            prop_assert!((a - b).abs() < 1e-4 * scale + 1e-12, "{a} vs {b}");
         }
 
         #[test]
