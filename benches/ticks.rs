@@ -142,22 +142,7 @@ impl<T: Real> Buffers<T> {
     }
 
     fn trace(&mut self) -> Trace<'_, T> {
-        let [time, setpoint, angle, measured_angle, velocity, pressure_up, pressure_down, pressure_ref_up, pressure_ref_down, valve_up, valve_down, contact_force] =
-            &mut self.0;
-        Trace {
-            time,
-            setpoint,
-            angle,
-            measured_angle,
-            velocity,
-            pressure_up,
-            pressure_down,
-            pressure_ref_up,
-            pressure_ref_down,
-            valve_up,
-            valve_down,
-            contact_force,
-        }
+        Trace::from_columns(self.0.each_mut().map(|b| b.as_mut_slice()))
     }
 }
 

@@ -75,7 +75,43 @@ fn put<T: Copy>(buffer: &mut [T], k: usize, value: T) {
     }
 }
 
-impl<T: Real> Trace<'_, T> {
+impl<'a, T: Real> Trace<'a, T> {
+    /// The signal names in the order [`Trace::from_columns`] takes them.
+    pub const COLUMNS: [&'static str; 12] = [
+        "time",
+        "setpoint",
+        "angle",
+        "measured_angle",
+        "velocity",
+        "pressure_up",
+        "pressure_down",
+        "pressure_ref_up",
+        "pressure_ref_down",
+        "valve_up",
+        "valve_down",
+        "contact_force",
+    ];
+
+    /// A trace over twelve buffers in the order of [`Trace::COLUMNS`].
+    pub fn from_columns(columns: [&'a mut [T]; 12]) -> Self {
+        let [time, setpoint, angle, measured_angle, velocity, pressure_up, pressure_down, pressure_ref_up, pressure_ref_down, valve_up, valve_down, contact_force] =
+            columns;
+        Self {
+            time,
+            setpoint,
+            angle,
+            measured_angle,
+            velocity,
+            pressure_up,
+            pressure_down,
+            pressure_ref_up,
+            pressure_ref_down,
+            valve_up,
+            valve_down,
+            contact_force,
+        }
+    }
+
     /// Number of ticks, after checking all buffers agree.
     pub fn ticks(&self) -> Result<usize, Error> {
         let n = self.time.len();
@@ -232,22 +268,7 @@ mod tests {
             .unwrap();
         const N: usize = 2000;
         let mut bufs = [[T::zero(); N]; 12];
-        let [time, setpoint, angle, measured_angle, velocity, pressure_up, pressure_down, pressure_ref_up, pressure_ref_down, valve_up, valve_down, contact_force] =
-            &mut bufs;
-        let mut trace = Trace {
-            time,
-            setpoint,
-            angle,
-            measured_angle,
-            velocity,
-            pressure_up,
-            pressure_down,
-            pressure_ref_up,
-            pressure_ref_down,
-            valve_up,
-            valve_down,
-            contact_force,
-        };
+        let mut trace = Trace::from_columns(bufs.each_mut().map(|b| b.as_mut_slice()));
         sim.run(&mut control, &mut sp, &mut x, &mut trace).unwrap();
         let last = trace.angle[N - 1].as_f64().to_degrees();
         let peak = trace

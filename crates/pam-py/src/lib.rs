@@ -763,42 +763,13 @@ fn simulate<'py>(
 
     let mut bufs: [Vec<f64>; 12] = std::array::from_fn(|_| vec![0.0; ticks]);
     let run = py.detach(|| -> KResult<()> {
-        let [time, setpoint, angle, measured_angle, velocity, pressure_up, pressure_down, pressure_ref_up, pressure_ref_down, valve_up, valve_down, contact_force] =
-            &mut bufs;
-        let mut trace = Trace {
-            time,
-            setpoint,
-            angle,
-            measured_angle,
-            velocity,
-            pressure_up,
-            pressure_down,
-            pressure_ref_up,
-            pressure_ref_down,
-            valve_up,
-            valve_down,
-            contact_force,
-        };
+        let mut trace = Trace::from_columns(bufs.each_mut().map(|b| b.as_mut_slice()));
         sim.run(&mut control, &mut sp, &mut state, &mut trace)?;
         Ok(())
     });
     run?;
-    let names = [
-        "time",
-        "setpoint",
-        "angle",
-        "measured_angle",
-        "velocity",
-        "pressure_up",
-        "pressure_down",
-        "pressure_ref_up",
-        "pressure_ref_down",
-        "valve_up",
-        "valve_down",
-        "contact_force",
-    ];
     let out = PyDict::new(py);
-    for (name, buf) in names.into_iter().zip(bufs) {
+    for (name, buf) in Trace::<f64>::COLUMNS.into_iter().zip(bufs) {
         out.set_item(name, buf.into_pyarray(py))?;
     }
     out.set_item("fault", control.fault().map(fault_name))?;
