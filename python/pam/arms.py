@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pam import _pam
+from pam.plot import save
 from pam.run import Run, simulate
 
 FloatArray = NDArray[np.float64]
@@ -170,7 +171,7 @@ class HoldStudy:
             fontsize=10,
         )
         fig.tight_layout(rect=(0, 0.03, 1, 1))
-        return _save(fig, path)
+        return save(fig, path)
 
 
 def arm7_hold(feedforwards: Sequence[str] = FEEDFORWARDS, *, duration: float = HOLD_DURATION, **_: object) -> HoldStudy:
@@ -274,7 +275,7 @@ class PassiveSwing:
         ax_e.legend(loc="lower right", fontsize=8)
         fig.suptitle("arm2-passive: seed 001 two-link arm released from rest, no actuators, no friction", fontsize=10)
         fig.tight_layout()
-        return _save(fig, path)
+        return save(fig, path)
 
 
 def arm2_passive(steps: Sequence[float] = PASSIVE_STEPS, *, duration: float = PASSIVE_DURATION, **_: object) -> PassiveSwing:
@@ -305,14 +306,6 @@ def arm2_passive(steps: Sequence[float] = PASSIVE_STEPS, *, duration: float = PA
             chain.potential_energy(run["angle"])
         )
     return PassiveSwing(runs, energy)
-
-
-def _save(fig: Any, path: str | Path | None) -> Any:
-    """Writes ``fig`` to ``path`` (PNG, parents created) when given."""
-    if path is not None:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
-    return fig
 
 
 #: Scenario name -> function, merged into ``pam.scenarios.SCENARIOS``.

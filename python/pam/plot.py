@@ -81,6 +81,12 @@ def plot_arm_run(run: Run, path: str | Path | None = None) -> Any:
     for ax in (ax_e, ax_p, ax_m):
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
+    return save(fig, path)
+
+
+def save(fig: Any, path: str | Path | None) -> Any:
+    """Writes ``fig`` to ``path`` (PNG, parents created) when given.
+    Returns the figure."""
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=110)
@@ -92,9 +98,7 @@ def finish(fig: Any, path: str | Path | None, *, show: bool) -> Any:
     shows or closes it. Returns the figure."""
     import matplotlib.pyplot as plt
 
-    if path is not None:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
+    save(fig, path)
     if show:
         plt.show()
     else:

@@ -10,7 +10,8 @@ use nalgebra::{
 use numpy::ndarray::{ArrayD, IxDyn};
 use numpy::{AllowTypeChange, IntoPyArray, PyArrayDyn, PyArrayLikeDyn};
 use pam_core::dynamics::{
-    DhConvention, DhRow, ExternalWrench, JointKind, JointSpec, LinkInertia, SerialChain, MAX_JOINTS,
+    DhConvention, DhRow, ExternalWrench, IkConfig, JointKind, JointSpec, LinkInertia, SerialChain,
+    MAX_JOINTS,
 };
 use pam_core::presets::seed003::seed003_chain;
 use pyo3::prelude::*;
@@ -365,6 +366,63 @@ fn position<'py, const N: usize>(
     Ok(output(py, q.n, &[3], data)?.into_any())
 }
 
+/// Options of `Chain.inverse_kinematics` besides the targets.
+struct IkRequest<'a, 'py> {
+    start: &'a Arr<'py>,
+    link: i64,
+    active: Option<Vec<bool>>,
+    config: IkConfig<f64>,
+}
+
+fn ik<'py, const N: usize>(
+    py: Python<'py>,
+    c: &SerialChain<f64, N>,
+    targets: &Arr<'py>,
+    point: &Bound<'py, PyAny>,
+    request: &IkRequest<'_, 'py>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let targets = batch::<3>("targets", targets)?;
+    let start = batch::<N>("start", request.start)?;
+    if start.n.is_some() {
+        return Err(bad("start", &format!("must have shape ({N},)")));
+    }
+    let (link, p) = (link_index::<N>(request.link)?, point_of(point)?);
+    let mut active = [true; N];
+    if let Some(a) = &request.active {
+        if a.len() != N {
+            return Err(bad(
+                "active",
+                &format!("must hold one flag per joint ({N})"),
+            ));
+        }
+        active.iter_mut().zip(a).for_each(|(o, &x)| *o = x);
+    }
+    let mut q = item(&start, 0);
+    let mut data = Vec::with_capacity(targets.rows.len() * N);
+    let config = request.config;
+    let solved = py.detach(|| -> Result<(), (usize, pam_core::Error)> {
+        for (i, target) in targets.rows.iter().enumerate() {
+            q = c
+                .inverse_kinematics(target, link, &p, &q, &active, &config)
+                .map_err(|e| (i, e))?
+                .q;
+            data.extend(q.iter().copied());
+        }
+        Ok(())
+    });
+    match solved {
+        Ok(()) => Ok(output(py, targets.n, &[N], data)?.into_any()),
+        Err((i, pam_core::Error::OutOfRange("target"))) => Err(bad(
+            "targets",
+            &format!(
+                "row {i} was not reached within tolerance in {} iterations (out of reach of the active joints, or a singular pose)",
+                request.config.max_iterations
+            ),
+        )),
+        Err((_, e)) => Err(KernelError(e).into()),
+    }
+}
+
 fn jac<'py, const N: usize>(
     py: Python<'py>,
     c: &SerialChain<f64, N>,
@@ -702,6 +760,42 @@ impl PyChain {
     ) -> PyResult<Bound<'py, PyAny>> {
         let point = point_or_origin(py, point)?;
         dispatch!(&self.inner, c => position(py, c, &q, link, &point))
+    }
+
+    /// Joint positions (rad) that put `point` on `link` at each of
+    /// `targets` (base frame, m; `(3,)` or `(n, 3)`, each row starting from
+    /// the previous row's solution, the first from `start`), moving only
+    /// the joints flagged in `active` (all by default): damped least
+    /// squares, `dq = J^T (J J^T + damping^2 1)^-1 (x_d - x)`, iterated to
+    /// `tolerance` (m). Returns `(N,)` or `(n, N)`; a row that is not
+    /// reached raises PamError naming `targets`.
+    #[pyo3(signature = (targets, start, link = -1, point = None, *, active = None, damping = 1e-3,
+        tolerance = 1e-9, max_iterations = 100))]
+    #[allow(clippy::too_many_arguments)]
+    fn inverse_kinematics<'py>(
+        &self,
+        py: Python<'py>,
+        targets: Arr<'py>,
+        start: Arr<'py>,
+        link: i64,
+        point: Option<&Bound<'py, PyAny>>,
+        active: Option<Vec<bool>>,
+        damping: f64,
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let point = point_or_origin(py, point)?;
+        let request = IkRequest {
+            start: &start,
+            link,
+            active,
+            config: IkConfig {
+                damping,
+                tolerance,
+                max_iterations,
+            },
+        };
+        dispatch!(&self.inner, c => ik(py, c, &targets, &point, &request))
     }
 
     /// Geometric Jacobian `(6, N)`: rows linear velocity of the point, then

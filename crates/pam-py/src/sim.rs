@@ -7,21 +7,21 @@ use crate::plant::arm::{AnyArm, PyArm};
 use crate::plant::PyRig;
 use crate::{bad, fault_name, KResult, KernelError, PA_PER_BAR};
 use nalgebra::SVector;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pam_core::control::cascade::CascadePositionLoop;
 use pam_core::control::joint::JointSpaceConfig;
 use pam_core::dynamics::MAX_JOINTS;
 use pam_core::pipeline::Loop;
-use pam_core::pipeline::{Actuation, Drives, Measurements};
+use pam_core::pipeline::{Actuation, Drives, Measurements, Wrench};
 use pam_core::plant::arm::{Arm, JointActuator};
 use pam_core::presets::seed000::Seed000Rig;
 use pam_core::real::Finite;
 use pam_core::sim::sensors::SensorModel;
 use pam_core::sim::sensors::{ArmSensorConfig, ArmSensors};
 use pam_core::sim::sensors::{SensorConfig, Sensors};
-use pam_core::sim::setpoint::JointTrajectory;
 use pam_core::sim::setpoint::Reference;
 use pam_core::sim::setpoint::Setpoint;
+use pam_core::sim::setpoint::{JointTarget, JointTrajectory, SampledTrajectory};
 use pam_core::sim::{Recorded, Simulated, Simulator, Trace};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -97,11 +97,34 @@ startable!(
     interaction::CalibrationLoopF64
 );
 
+/// A change to a plant's load between two parts of a run.
+pub(crate) trait PlantChange<C> {
+    fn apply(&mut self, change: &C) -> Result<(), pam_core::Error>;
+}
+
+/// The rig takes no changes.
+impl PlantChange<()> for Seed000Rig<f64> {
+    fn apply(&mut self, _: &()) -> Result<(), pam_core::Error> {
+        Ok(())
+    }
+}
+
+/// An arm's change: the wrench (force N, moment N m, base frame) at a
+/// force site from then on.
+impl<const N: usize> PlantChange<(usize, Wrench<f64>)> for Arm<f64, N> {
+    fn apply(&mut self, (site, wrench): &(usize, Wrench<f64>)) -> Result<(), pam_core::Error> {
+        self.set_external_wrench(*site, *wrench)
+    }
+}
+
 /// Runs `control` on `sim` from `state` for `ticks` ticks with the GIL
 /// released, keeping every `every`-th tick; returns the trace as a dict of
 /// SI arrays by signal name: shape `(rows,)` for a scalar signal, `(rows,
 /// width)` for a per-joint one.
-pub(crate) fn run_traced<'py, P, S, L, R>(
+/// `changes` are `(tick, change)` pairs in tick order: before tick `tick`
+/// the run pauses and `change` is applied to the plant (a load that steps).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn run_traced<'py, P, S, L, R, C>(
     py: Python<'py>,
     sim: &mut Simulator<f64, P, S>,
     control: &mut L,
@@ -109,14 +132,16 @@ pub(crate) fn run_traced<'py, P, S, L, R>(
     state: &mut P::State,
     ticks: usize,
     every: usize,
+    changes: &[(usize, C)],
 ) -> PyResult<Bound<'py, PyDict>>
 where
-    P: Simulated<f64> + Send,
+    P: Simulated<f64> + Send + PlantChange<C>,
     P::State: Finite + Send,
     S: SensorModel<P::Readings> + Send,
     L: Loop<f64, Measurements = P::Readings, Setpoint = R::Value> + Send,
     L::Command: Drives<P::Input> + Recorded<f64>,
     R: Reference<f64> + Send,
+    C: Sync,
 {
     let layout = sim.layout(control, reference);
     let rows = Trace::<f64>::rows_for(ticks, every);
@@ -124,14 +149,21 @@ where
     let mut data = vec![0.0; rows * width];
     py.detach(|| -> KResult<()> {
         let mut trace = Trace::new(&mut data, layout, every)?;
-        sim.run(control, reference, state, &mut trace, ticks)?;
+        let mut first = 0;
+        for (at, change) in changes {
+            let at = (*at).min(ticks);
+            sim.run_from(control, reference, state, &mut trace, first, at - first)?;
+            sim.plant_mut().apply(change)?;
+            first = at;
+        }
+        sim.run_from(control, reference, state, &mut trace, first, ticks - first)?;
         Ok(())
     })?;
     let out = PyDict::new(py);
     let mut offset = 0;
     for signal in layout.signals() {
         let column = |j: usize| data.iter().skip(offset + j).step_by(width).copied();
-        if signal.width == 1 {
+        if !signal.vector {
             out.set_item(
                 signal.name,
                 column(0).collect::<Vec<f64>>().into_pyarray(py),
@@ -181,6 +213,7 @@ impl Scenario {
             &mut state,
             self.ticks,
             1,
+            &[] as &[(usize, ())],
         )?;
         out.set_item("fault", control.fault().map(fault_name))?;
         Ok(out)
@@ -341,12 +374,18 @@ macro_rules! by_joint_count {
 /// joint), moves `(time s, duration s, target_deg)` along minimum-jerk
 /// profiles (a zero duration is a step), holding between and after them
 /// (`pam_core::sim::setpoint::JointTrajectory`).
+///
+/// `JointTrajectory.sampled` gives one sampled beforehand instead (e.g.
+/// from inverse kinematics of a task-space path), holding its last sample.
 #[pyclass(name = "JointTrajectory", module = "pam._pam")]
 #[derive(Clone)]
 pub(crate) struct PyJointTrajectory {
     start: Vec<f64>,
     ts: f64,
     moves: Vec<(f64, f64, Vec<f64>)>,
+    /// A sampled trajectory's rows, `3 N` numbers each: positions (rad),
+    /// velocities (rad/s), accelerations (rad/s^2); empty for moves.
+    samples: Vec<f64>,
 }
 
 impl PyJointTrajectory {
@@ -378,18 +417,33 @@ impl PyJointTrajectory {
         Ok(t)
     }
 
+    /// A sampled trajectory's targets.
+    fn targets<const N: usize>(&self) -> Vec<JointTarget<f64, N>> {
+        self.samples
+            .chunks_exact(3 * N)
+            .map(|row| {
+                let part =
+                    |k: usize| SVector::from_iterator(row.iter().skip(k * N).take(N).copied());
+                JointTarget {
+                    position: part(0),
+                    velocity: part(1),
+                    acceleration: part(2),
+                }
+            })
+            .collect()
+    }
+
     /// The positions (deg) of the first `n` ticks, row by row.
     fn positions<const N: usize>(&self, n: usize) -> PyResult<Vec<Vec<f64>>> {
-        let t = self.build::<N>()?;
-        Ok((0..n)
-            .map(|k| {
-                t.at(k as f64 * self.ts)
-                    .position
-                    .iter()
-                    .map(|a| a.to_degrees())
-                    .collect()
-            })
-            .collect())
+        let degrees = |t: JointTarget<f64, N>| t.position.iter().map(|a| a.to_degrees()).collect();
+        if self.samples.is_empty() {
+            let t = self.build::<N>()?;
+            Ok((0..n).map(|k| degrees(t.at(k as f64 * self.ts))).collect())
+        } else {
+            let targets = self.targets::<N>();
+            let t = SampledTrajectory::new(&targets, self.ts).map_err(KernelError)?;
+            Ok((0..n).map(|k| degrees(t.at_tick(k))).collect())
+        }
     }
 }
 
@@ -408,10 +462,96 @@ impl PyJointTrajectory {
             start: start_deg,
             ts,
             moves,
+            samples: Vec::new(),
         };
         // refuse a bad move where it was written, not at the simulation
         by_joint_count!(t.start.len(), "start_deg", N => t.build::<N>().map(|_| ()))?;
         Ok(t)
+    }
+
+    /// A trajectory sampled beforehand, one row per tick: `position_deg`
+    /// of shape `(n, N)`, and `velocity_deg_s` and `acceleration_deg_s2` of
+    /// the same shape (by central differences of the positions when
+    /// absent; only the full feed-forward reads them). After the last row
+    /// the last position holds at rest.
+    #[staticmethod]
+    #[pyo3(signature = (position_deg, *, ts = 0.0005, velocity_deg_s = None, acceleration_deg_s2 = None))]
+    fn sampled(
+        position_deg: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+        ts: f64,
+        velocity_deg_s: Option<PyArrayLikeDyn<'_, f64, AllowTypeChange>>,
+        acceleration_deg_s2: Option<PyArrayLikeDyn<'_, f64, AllowTypeChange>>,
+    ) -> PyResult<Self> {
+        pam_core::error::positive("ts", ts).map_err(KernelError)?;
+        let (n, dof) = match position_deg.as_array().shape() {
+            [n, dof] if *n >= 1 && (1..=MAX_JOINTS).contains(dof) => (*n, *dof),
+            s => {
+                return Err(bad(
+                    "position_deg",
+                    &format!("must have shape (n, N), n >= 1, 1 <= N <= {MAX_JOINTS} (got {s:?})"),
+                ))
+            }
+        };
+        if n as f64 > MAX_TICKS {
+            return Err(bad("position_deg", "is too long (more than 2e6 samples)"));
+        }
+        let rows = |name: &'static str,
+                    a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>|
+         -> PyResult<Vec<f64>> {
+            let view = a.as_array();
+            if view.shape() != [n, dof] {
+                return Err(bad(
+                    name,
+                    &format!("must have shape ({n}, {dof}) (got {:?})", view.shape()),
+                ));
+            }
+            let flat: Vec<f64> = view.iter().copied().collect();
+            if flat.iter().all(|x| x.is_finite()) {
+                Ok(flat)
+            } else {
+                Err(bad(name, "must be finite (got NaN or infinity)"))
+            }
+        };
+        let position = rows("position_deg", &position_deg)?;
+        // central differences inside, one-sided at the ends
+        let derivative = |x: &[f64]| -> Vec<f64> {
+            let at = |k: usize, j: usize| x.get(k * dof + j).copied().unwrap_or(0.0);
+            let mut d = vec![0.0; n * dof];
+            for k in 0..n {
+                let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                let span = (b - a) as f64 * ts;
+                for j in 0..dof {
+                    if let Some(out) = d.get_mut(k * dof + j) {
+                        *out = if span > 0.0 {
+                            (at(b, j) - at(a, j)) / span
+                        } else {
+                            0.0
+                        };
+                    }
+                }
+            }
+            d
+        };
+        let velocity = match &velocity_deg_s {
+            Some(v) => rows("velocity_deg_s", v)?,
+            None => derivative(&position),
+        };
+        let acceleration = match &acceleration_deg_s2 {
+            Some(a) => rows("acceleration_deg_s2", a)?,
+            None => derivative(&velocity),
+        };
+        let mut samples = Vec::with_capacity(3 * n * dof);
+        for k in 0..n {
+            for part in [&position, &velocity, &acceleration] {
+                samples.extend(part.iter().skip(k * dof).take(dof).map(|x| x.to_radians()));
+            }
+        }
+        Ok(Self {
+            start: position.iter().take(dof).copied().collect(),
+            ts,
+            moves: Vec::new(),
+            samples,
+        })
     }
 
     /// Number of joints.
@@ -449,10 +589,11 @@ struct ArmRun {
     initial: Option<Vec<f64>>,
     mean_pressure: f64,
     sensors: (u32, f64, f64, u64),
+    /// `(time s, site, wrench)`: the wrench at the site from that time on.
+    wrenches: Vec<(f64, usize, Wrench<f64>)>,
 }
 
-/// Runs `config`'s loop on `arm` along `trajectory` from rest at
-/// equilibrium (GIL released); the trace by name, plus `fault`.
+/// Runs `config`'s loop on `arm` along `trajectory` (moves or samples).
 fn run_arm<'py, const N: usize>(
     py: Python<'py>,
     arm: &Arm<f64, N>,
@@ -460,7 +601,32 @@ fn run_arm<'py, const N: usize>(
     trajectory: &PyJointTrajectory,
     run: &ArmRun,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut reference = trajectory.build::<N>()?;
+    if trajectory.samples.is_empty() {
+        let mut reference = trajectory.build::<N>()?;
+        let start = reference.at(0.0);
+        run_arm_on(py, arm, config, &mut reference, start, run)
+    } else {
+        let targets = trajectory.targets::<N>();
+        let mut reference = SampledTrajectory::new(&targets, trajectory.ts).map_err(KernelError)?;
+        let start = reference.at_tick(0);
+        run_arm_on(py, arm, config, &mut reference, start, run)
+    }
+}
+
+/// Runs `config`'s loop on `arm` along `reference` (which starts at
+/// `start`) from rest at equilibrium (GIL released); the trace by name,
+/// plus `fault`.
+fn run_arm_on<'py, const N: usize, R>(
+    py: Python<'py>,
+    arm: &Arm<f64, N>,
+    config: &JointSpaceConfig<f64, N>,
+    reference: &mut R,
+    start_target: JointTarget<f64, N>,
+    run: &ArmRun,
+) -> PyResult<Bound<'py, PyDict>>
+where
+    R: Reference<f64, Value = JointTarget<f64, N>> + Send,
+{
     let ticks =
         pam_core::error::positive("duration", run.duration).map_err(KernelError)? / config.ts;
     let width = N as f64 * 16.0;
@@ -480,7 +646,7 @@ fn run_arm<'py, const N: usize>(
             }
             SVector::from_iterator(q.iter().map(|d| d.to_radians()))
         }
-        None => reference.at(0.0).position,
+        None => start_target.position,
     };
     let (mut state, dp) = arm
         .equilibrium(&start, run.mean_pressure * PA_PER_BAR)
@@ -509,7 +675,7 @@ fn run_arm<'py, const N: usize>(
             }
         }
         control
-            .preset(&reference.at(0.0), &arm.true_readings(&state), &hold)
+            .preset(&start_target, &arm.true_readings(&state), &hold)
             .map_err(KernelError)?;
     }
     let (bits, pressure_noise, wrench_noise, seed) = run.sensors;
@@ -528,15 +694,28 @@ fn run_arm<'py, const N: usize>(
             other => other,
         }))
     })?;
+    let ticks = ticks.round().max(1.0) as usize;
+    let mut changes = Vec::with_capacity(run.wrenches.len());
+    let mut check = *arm;
+    for &(time, site, wrench) in &run.wrenches {
+        check.set_external_wrench(site, wrench).map_err(|_| {
+            bad(
+                "wrenches",
+                &format!("site {site} is not a force site of the arm"),
+            )
+        })?;
+        changes.push(((time / config.ts).ceil() as usize, (site, wrench)));
+    }
     let mut sim = Simulator::new(*arm, sensors, run.plant_dt).map_err(KernelError)?;
     let out = run_traced(
         py,
         &mut sim,
         &mut control,
-        &mut reference,
+        reference,
         &mut state,
-        ticks.round().max(1.0) as usize,
+        ticks,
         run.every,
+        &changes,
     )?;
     out.set_item("fault", control.fault().map(fault_name))?;
     Ok(out)
@@ -549,12 +728,15 @@ fn run_arm<'py, const N: usize>(
 /// integrators at zero as a controller switched on with the arm held by
 /// the pressures already in its muscles. Sensors: `encoder_bits`-bit
 /// encoders (seed 003: 17), pressure and force/torque noise. Keeps every
-/// `every`-th tick. Returns SI arrays of shape `(rows, N)` by name, plus
-/// `time` `(rows,)` and `fault`.
+/// `every`-th tick. `wrenches`: `(time s, site, (fx, fy, fz, mx, my, mz))`
+/// events, each applying that wrench (N, N m, base frame; by the
+/// environment on the arm) at a force site from the first tick at or after
+/// its time on. Returns SI arrays of shape `(rows, N)` by name (the tool
+/// force estimate `(rows, 3)`), plus `time` `(rows,)` and `fault`.
 #[pyfunction]
 #[pyo3(signature = (arm, r#loop, trajectory, *, duration, plant_dt = 1e-4, every = 1, cold_start = false,
     initial_deg = None, mean_pressure_bar = 3.0, encoder_bits = 17, pressure_noise_bar = 0.002,
-    wrench_noise = 0.1, seed = 1))]
+    wrench_noise = 0.1, seed = 1, wrenches = Vec::new()))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_arm<'py>(
     py: Python<'py>,
@@ -571,9 +753,29 @@ fn simulate_arm<'py>(
     pressure_noise_bar: f64,
     wrench_noise: f64,
     seed: u64,
+    wrenches: Vec<(f64, i64, Vec<f64>)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if every == 0 {
         return Err(bad("every", "must be at least 1"));
+    }
+    let mut events = Vec::with_capacity(wrenches.len());
+    let mut last = 0.0;
+    for (time, site, w) in wrenches {
+        if !(time.is_finite() && time >= last) {
+            return Err(bad("wrenches", "times must be finite, from 0 on, in order"));
+        }
+        last = time;
+        let site = usize::try_from(site).map_err(|_| bad("wrenches", "sites count from 0"))?;
+        let w: [f64; 6] = w.try_into().map_err(|_| {
+            bad(
+                "wrenches",
+                "each wrench has six numbers (fx, fy, fz, mx, my, mz)",
+            )
+        })?;
+        if !w.iter().all(|x| x.is_finite()) {
+            return Err(bad("wrenches", "must be finite"));
+        }
+        events.push((time, site, Wrench::from(w)));
     }
     if !(1..=32).contains(&encoder_bits) {
         return Err(bad("encoder_bits", "must be from 1 to 32"));
@@ -589,6 +791,7 @@ fn simulate_arm<'py>(
         initial: initial_deg,
         mean_pressure: mean_pressure_bar,
         sensors: (encoder_bits, pressure_noise_bar, wrench_noise, seed),
+        wrenches: events,
     };
     let mismatch = || bad("loop", "was built for an arm with another number of joints");
     match (&arm.inner, &r#loop.config) {

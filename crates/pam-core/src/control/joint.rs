@@ -32,8 +32,9 @@
 //! tick estimates `Q_dis = M q''^ + h(q, q'^) + d q'^ - Q`, what the
 //! actuators give beyond their nominal torques `Q` (a muscle pair's affine
 //! model at the measured angle and pressures, a motor's last command), and
-//! subtracts it from the torque added to the laws: `tau_ff - Q_dis`. The
-//! estimate also gives a sensorless tool force ([`ToolPoint`]).
+//! subtracts it from the torque added to the laws: `tau_ff - Q_dis`, on the
+//! joints flagged for feedback (all by default). The estimate of every
+//! joint gives a sensorless tool force ([`ToolPoint`]).
 //!
 //! # Pressure control
 //!
@@ -192,6 +193,7 @@ pub struct JointSpaceStage<T, const N: usize> {
     friction: SVector<T, N>,
     feedforward: FeedForward,
     observer: Option<DisturbanceObserver<T, N>>,
+    observer_feedback: [bool; N],
     tool: Option<ToolPoint<T>>,
     /// The motor commands of the last tick: the motors' nominal torques.
     last_motor: SVector<T, N>,
@@ -233,6 +235,9 @@ pub struct JointSpaceConfig<T, const N: usize> {
     /// The disturbance torque observer, its estimate added to the
     /// feed-forward torque; `None` without.
     pub observer: Option<ObserverConfig<T, N>>,
+    /// The joints whose command takes the observer's estimate back (all by
+    /// default); the others only estimate (for the tool force).
+    pub observer_feedback: [bool; N],
     /// The tool point whose force the observer's estimate is read as.
     pub tool: Option<ToolPoint<T>>,
     /// The joint-velocity filter of the flatness pressure controllers (a
@@ -258,9 +263,32 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
         self
     }
 
+    /// The same configuration with co-contraction `mean_pressure_bar`
+    /// (`P0`, gauge bar) on every muscle joint; a joint's position PID
+    /// keeps its gains and takes the new limits `+/- P0` (an RST law is
+    /// left as it is).
+    pub fn with_co_contraction(mut self, mean_pressure_bar: T) -> Result<Self, Error> {
+        for j in self.joints.iter_mut() {
+            if let JointLoopConfig::Muscle { law, pressure, .. } = j {
+                pressure.mean_pressure_bar = mean_pressure_bar;
+                if let LawConfig::Pid(_) = law {
+                    *law = LawConfig::Pid(pressure.position_pid()?);
+                }
+            }
+        }
+        Ok(self)
+    }
+
     /// The same configuration with the disturbance observer `observer`.
     pub fn with_observer(mut self, observer: Option<ObserverConfig<T, N>>) -> Self {
         self.observer = observer;
+        self
+    }
+
+    /// The same configuration feeding the observer's estimate back only on
+    /// the joints flagged in `feedback`.
+    pub fn with_observer_feedback(mut self, feedback: [bool; N]) -> Self {
+        self.observer_feedback = feedback;
         self
     }
 
@@ -356,6 +384,7 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
             friction: self.friction,
             feedforward: self.feedforward,
             observer,
+            observer_feedback: self.observer_feedback,
             tool: self.tool,
             last_motor: SVector::zeros(),
             report: <ArmMeasurements<T, N> as Readings<T>>::no_report(),
@@ -465,6 +494,7 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
             friction: SVector::zeros(),
             feedforward: FeedForward::None,
             observer: None,
+            observer_feedback: [true; N],
             tool: None,
             velocity_filter: DifferentiatorConfig {
                 ts,
@@ -495,23 +525,33 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
     }
 
     /// The model-based torque added to the laws (N m): the feed-forward
-    /// (zero without) less the observer's disturbance estimate (zero
-    /// without; the disturbance is what the actuators give beyond their
-    /// nominal torque, so the command takes it back); `None` when there is
-    /// neither.
+    /// (zero without) less the observer's disturbance estimate on the
+    /// joints it feeds back on (the disturbance is what the actuators give
+    /// beyond their nominal torque, so the command takes it back); `None`
+    /// when there is neither.
     fn added_torque(
         &self,
         feedforward: &SVector<T, N>,
         disturbance: &SVector<T, N>,
     ) -> Option<SVector<T, N>> {
+        let mut compensation = SVector::<T, N>::zeros();
+        for ((c, &d), &on) in compensation
+            .iter_mut()
+            .zip(disturbance.iter())
+            .zip(&self.observer_feedback)
+        {
+            if on {
+                *c = d;
+            }
+        }
         match (
             self.feedforward != FeedForward::None,
             self.observer.is_some(),
         ) {
             (false, false) => None,
             (true, false) => Some(*feedforward),
-            (false, true) => Some(-disturbance),
-            (true, true) => Some(feedforward - disturbance),
+            (false, true) => Some(-compensation),
+            (true, true) => Some(feedforward - compensation),
         }
     }
 
@@ -568,7 +608,26 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
         meas: &ArmMeasurements<T, N>,
         hold: &SVector<T, N>,
     ) -> Result<(), Error> {
-        let added = self.added_torque(&self.feedforward_torque(reference), &SVector::zeros());
+        for ((j, motor), &h) in self
+            .joints
+            .iter()
+            .zip(self.last_motor.iter_mut())
+            .zip(hold.iter())
+        {
+            if let JointController::Motor { .. } = j {
+                // the observer's nominal torque of the coming tick
+                *motor = h;
+            }
+        }
+        let nominal = self.nominal_torques(meas);
+        let disturbance = match self.observer.as_mut() {
+            Some(o) => {
+                o.preset(&meas.angles(), &nominal)?;
+                o.estimate()
+            }
+            None => SVector::zeros(),
+        };
+        let added = self.added_torque(&self.feedforward_torque(reference), &disturbance);
         let mut outputs = [T::zero(); N];
         for (((k, out), j), (m, &h)) in outputs
             .iter_mut()
@@ -586,19 +645,10 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
                 JointController::Passive => T::zero(),
             };
         }
-        for ((j, out), (motor, &h)) in self
-            .joints
-            .iter_mut()
-            .zip(outputs)
-            .zip(self.last_motor.iter_mut().zip(hold.iter()))
-        {
+        for (j, out) in self.joints.iter_mut().zip(outputs) {
             match j {
                 JointController::Muscle { law, .. } => law.preset(out)?,
-                JointController::Motor { law } => {
-                    law.preset(out)?;
-                    // the observer's nominal torque of the coming tick
-                    *motor = h;
-                }
+                JointController::Motor { law } => law.preset(out)?,
                 JointController::Passive => {}
             }
         }
@@ -739,7 +789,9 @@ mod tests {
     use super::*;
     use crate::dynamics::{JointKind, JointSpec, LinkInertia};
     use crate::pipeline::{Fault, Loop, Wrench, MAX_FORCE_SENSORS};
-    use crate::presets::seed003::{seed003_arm, seed003_control, SEED003_JOINTS};
+    use crate::presets::seed003::{
+        seed003_arm, seed003_control, SEED003_JOINTS, SEED003_OBSERVER_GAIN,
+    };
     use nalgebra::{Isometry3, Matrix3, Vector3};
     use proptest::prelude::*;
 
@@ -892,30 +944,41 @@ mod tests {
                 hold_torques[k] = x[(2, k)];
             }
         }
-        control.preset(&target(q), &meas, &hold_torques).unwrap();
         let jac = arm.chain().jacobian(&q, tool.link, &tool.point).unwrap();
         let expected = jac.fixed_rows::<3>(0).transpose() * f;
-        for _ in 0..400 {
-            control.tick(target(q), &meas);
-        }
         // the muscle joints' nominal torques come from the (frozen)
         // pressures; a motor's is its last command, which the frozen
         // readings cannot answer, so only the muscles are compared here
         // (the closed-loop force estimate is tests/seed003_rig.rs's)
-        let report = control.report();
-        for (k, j) in arm.joints().iter().enumerate() {
-            if let crate::plant::arm::JointActuator::Muscle(_) = j.actuator {
-                // the first-order approach at K_O over 400 ticks
-                let reached =
-                    1.0 - (-crate::presets::seed003::SEED003_OBSERVER_GAIN * 0.2f64).exp();
-                let (got, want) = (report.disturbance_torque[k], expected[k] * reached);
-                assert!(
-                    (got - want).abs() < 1e-9 + 1e-6 * want.abs(),
-                    "joint {k}: {got} vs {want}"
-                );
+        let check = |report: ArmReport<f64, SEED003_JOINTS>, reached: f64| {
+            for (k, j) in arm.joints().iter().enumerate() {
+                if let crate::plant::arm::JointActuator::Muscle(_) = j.actuator {
+                    let (got, want) = (report.disturbance_torque[k], expected[k] * reached);
+                    assert!(
+                        (got - want).abs() < 1e-9 + 1e-6 * want.abs(),
+                        "joint {k}: {got} vs {want} ({reached} reached)"
+                    );
+                }
             }
+        };
+        // from zero, the first-order approach at K_O over 400 ticks
+        let mut fresh = control;
+        for _ in 0..400 {
+            fresh.tick(target(q), &meas);
         }
-        assert!(report.tool_force.iter().all(|x| x.is_finite()));
+        check(
+            fresh.report(),
+            1.0 - (-SEED003_OBSERVER_GAIN * 0.2f64).exp(),
+        );
+        // preset, the estimate starts at the disturbance and stays there
+        control.preset(&target(q), &meas, &hold_torques).unwrap();
+        control.tick(target(q), &meas);
+        check(control.report(), 1.0);
+        for _ in 0..400 {
+            control.tick(target(q), &meas);
+        }
+        check(control.report(), 1.0);
+        assert!(control.report().tool_force.iter().all(|x| x.is_finite()));
         control.reset();
         assert!(control.report().disturbance_torque[0].is_nan());
         // without an observer the estimate is NaN
@@ -968,6 +1031,33 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn co_contraction_moves_the_mean_pressure_of_every_muscle_joint() {
+        let arm = seed003_arm::<f64>().unwrap();
+        let q = SVector::<f64, SEED003_JOINTS>::from([0.1, 0.5, 0.2, 0.7, -0.1, 0.3, 0.0]);
+        let (x, _) = arm.equilibrium(&q, 4e5).unwrap();
+        let config = seed003_control(&q)
+            .unwrap()
+            .with_co_contraction(4.0)
+            .unwrap();
+        let mut control = config.build().unwrap();
+        let out = control.tick(target(q), &arm.true_readings(&x));
+        for (k, j) in arm.joints().iter().enumerate() {
+            if let crate::plant::arm::JointActuator::Muscle(_) = j.actuator {
+                let refs = out.joints[k].pressure_ref;
+                assert!(
+                    ((refs.up + refs.down) / 2.0 - 4e5).abs() < 1.0,
+                    "joint {k}: {refs:?}"
+                );
+            }
+        }
+        let max = CascadeConfig::<f64>::seed000().max_pressure_bar;
+        assert_eq!(
+            seed003_control(&q).unwrap().with_co_contraction(max).err(),
+            Some(Error::Inconsistent("mean_pressure_bar"))
+        );
     }
 
     #[test]

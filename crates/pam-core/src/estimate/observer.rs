@@ -19,7 +19,13 @@
 //!
 //! The velocities and accelerations come from each joint's encoder through
 //! the second-order state-variable filter of the seed 000 estimator
-//! ([`Differentiator`]; seed 003 reads 17-bit absolute encoders).
+//! ([`Differentiator`]; seed 003 reads 17-bit absolute encoders). The
+//! nominal torques go through the same filter, so that both sides of the
+//! residual carry the same lag: with `q''^` filtered and `Q` not, the
+//! residual holds the high-pass part of `Q` itself, `(F - 1) Q`, and fed
+//! back it excites the pressure loops (the 7-axis arm limit-cycles at a
+//! hold with `K_O = 20/s`). Seed 003 does not say how it filters; this is
+//! our choice (docs/seed003.md).
 //!
 //! From the estimate, a sensorless estimate of a force at a tool point:
 //! the disturbance is `J^T f` there, so `f` is its least-squares solution
@@ -28,7 +34,7 @@
 //! push in some direction; redundant chains give the least-squares force).
 
 use crate::dynamics::SerialChain;
-use crate::error::{non_negative, Error};
+use crate::error::{finite, non_negative, Error};
 use crate::estimate::estimator::{Differentiator, DifferentiatorConfig};
 use crate::real::Real;
 use nalgebra::{Matrix3, SVector, Vector3};
@@ -49,8 +55,10 @@ pub struct ObserverConfig<T, const N: usize> {
 pub struct DisturbanceObserver<T, const N: usize> {
     model: SerialChain<T, N>,
     friction: SVector<T, N>,
+    ts: T,
     alpha: SVector<T, N>,
     differentiators: [Differentiator<T>; N],
+    nominal_filters: [Differentiator<T>; N],
     estimate: SVector<T, N>,
     velocity: SVector<T, N>,
 }
@@ -74,8 +82,10 @@ impl<T: Real, const N: usize> DisturbanceObserver<T, N> {
         Ok(Self {
             model,
             friction,
+            ts,
             alpha: config.gains.map(|k| (-k * ts).exp()),
             differentiators: [d; N],
+            nominal_filters: [d; N],
             estimate: SVector::zeros(),
             velocity: SVector::zeros(),
         })
@@ -83,9 +93,49 @@ impl<T: Real, const N: usize> DisturbanceObserver<T, N> {
 
     /// One sample: the measured joint positions and the nominal joint
     /// torques (N m) the actuators give in; the disturbance estimate out.
-    /// A non-finite sample leaves the estimate as it is (the differentiators
-    /// hold their state; a loop's gate has latched already).
+    /// A non-finite sample leaves the estimate and the filters as they are
+    /// (a loop's gate has latched already).
     pub fn update(&mut self, q: &SVector<T, N>, nominal: &SVector<T, N>) -> SVector<T, N> {
+        if !(q.iter().chain(nominal.iter()).all(|x| x.is_finite())) {
+            return self.estimate;
+        }
+        let residual = self.residual(q, nominal);
+        if residual.iter().all(|x| x.is_finite()) {
+            for ((e, &r), &alpha) in self
+                .estimate
+                .iter_mut()
+                .zip(residual.iter())
+                .zip(self.alpha.iter())
+            {
+                *e = alpha * *e + (T::one() - alpha) * r;
+            }
+        }
+        self.estimate
+    }
+
+    /// Starts the observer at rest at positions `q` (rad) with nominal
+    /// torques `nominal` (N m): the filters primed there and the estimate
+    /// already at the resting residual, so that a loop switched on with
+    /// the observer feeding back does not first apply the ramp from zero
+    /// to the disturbance it holds (a bumpless start).
+    pub fn preset(&mut self, q: &SVector<T, N>, nominal: &SVector<T, N>) -> Result<(), Error> {
+        for &x in q.iter() {
+            finite("q", x)?;
+        }
+        for &x in nominal.iter() {
+            finite("nominal", x)?;
+        }
+        self.reset();
+        let residual = self.residual(q, nominal);
+        for &r in residual.iter() {
+            finite("q", r)?;
+        }
+        self.estimate = residual;
+        Ok(())
+    }
+
+    /// `M q''^ + h + d q'^ - Q`, the filters advanced by one sample.
+    fn residual(&mut self, q: &SVector<T, N>, nominal: &SVector<T, N>) -> SVector<T, N> {
         let mut qd = SVector::<T, N>::zeros();
         let mut qdd = SVector::<T, N>::zeros();
         for (((d, &x), v), a) in self
@@ -105,18 +155,17 @@ impl<T: Real, const N: usize> DisturbanceObserver<T, N> {
             .inverse_dynamics(q, &qd, &qdd, None)
             .unwrap_or_else(|_| SVector::from_element(T::lit(f64::NAN)))
             + self.friction.component_mul(&qd);
-        let residual = needed - nominal;
-        if residual.iter().all(|x| x.is_finite()) {
-            for ((e, &r), &alpha) in self
-                .estimate
-                .iter_mut()
-                .zip(residual.iter())
-                .zip(self.alpha.iter())
-            {
-                *e = alpha * *e + (T::one() - alpha) * r;
-            }
+        let ts = self.ts;
+        let mut filtered = SVector::<T, N>::zeros();
+        for ((f, d), &x) in filtered
+            .iter_mut()
+            .zip(self.nominal_filters.iter_mut())
+            .zip(nominal.iter())
+        {
+            let o = d.update(x);
+            *f = o.value + ts * (o.first + ts * o.second);
         }
-        self.estimate
+        needed - filtered
     }
 
     /// The last disturbance estimate (N m per joint).
@@ -153,7 +202,11 @@ impl<T: Real, const N: usize> DisturbanceObserver<T, N> {
 
     /// Clears the estimate and the filters.
     pub fn reset(&mut self) {
-        for d in self.differentiators.iter_mut() {
+        for d in self
+            .differentiators
+            .iter_mut()
+            .chain(self.nominal_filters.iter_mut())
+        {
             d.reset();
         }
         self.estimate = SVector::zeros();
@@ -200,6 +253,27 @@ mod tests {
                 "step {step}: {e} vs {expected}"
             );
         }
+    }
+
+    #[test]
+    fn a_preset_observer_starts_at_the_resting_disturbance() {
+        let mut o = observer(20.0);
+        let q = SVector::<f64, 7>::from([0.1, 0.5, -0.2, 0.7, 0.3, 0.2, 0.0]);
+        let d = SVector::<f64, 7>::from([0.5, -2.0, 0.3, 1.0, -0.2, 0.1, 0.05]);
+        let nominal = o.model.gravity_torques(&q) - d;
+        o.preset(&q, &nominal).unwrap();
+        assert!((o.estimate() - d).norm() < 1e-12);
+        for _ in 0..100 {
+            let e = o.update(&q, &nominal);
+            assert!((e - d).norm() < 1e-9, "{e} vs {d}");
+        }
+        let mut bad = q;
+        bad[2] = f64::NAN;
+        assert_eq!(o.preset(&bad, &nominal), Err(Error::NonFinite("q")));
+        assert_eq!(
+            o.preset(&q, &SVector::from_element(f64::INFINITY)),
+            Err(Error::NonFinite("nominal"))
+        );
     }
 
     #[test]

@@ -357,6 +357,16 @@ pub fn seed003_flatness<T: Real>() -> FlatnessConfig<T> {
 /// observer corrects the model without fighting the position laws.
 pub const SEED003_OBSERVER_GAIN: f64 = 20.0;
 
+/// The joints of the seed 003 arm whose command takes the observer's
+/// estimate back: the main muscle joints 1, 2 and 4. On the wrist's muscle
+/// joints (150 mm on 20 mm, a few g m^2) the feedback drives a 15 Hz limit
+/// cycle through the pressure loops even without hysteresis; on the motor
+/// joints the estimate holds the gear's Coulomb friction, whose sign flips
+/// with the creep velocity, and the feedback makes the hold worse. All
+/// joints still estimate (the tool force reads all of them).
+pub const SEED003_OBSERVER_FEEDBACK: [bool; SEED003_JOINTS] =
+    [true, true, false, true, false, false, false];
+
 /// The disturbance observer at seed 003's 0.5 ms with
 /// [`SEED003_OBSERVER_GAIN`] on every joint, velocities and accelerations
 /// from a critically damped state-variable filter of each encoder at

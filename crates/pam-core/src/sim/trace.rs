@@ -21,20 +21,31 @@ pub struct Signal {
     pub name: &'static str,
     /// How many numbers it takes in a row.
     pub width: usize,
+    /// A vector (one value per joint, or components), even of width 1:
+    /// Python gives it the shape `(rows, width)`, a scalar `(rows,)`.
+    pub vector: bool,
 }
 
 impl Signal {
     /// A scalar signal.
     pub const fn scalar(name: &'static str) -> Self {
-        Self { name, width: 1 }
+        Self {
+            name,
+            width: 1,
+            vector: false,
+        }
     }
     /// One value per joint of an `n`-joint arm.
     pub const fn per_joint(name: &'static str, n: usize) -> Self {
-        Self { name, width: n }
+        Self::vector(name, n)
     }
     /// A vector of `width` components (e.g. a force's x, y, z).
     pub const fn vector(name: &'static str, width: usize) -> Self {
-        Self { name, width }
+        Self {
+            name,
+            width,
+            vector: true,
+        }
     }
 }
 

@@ -2,18 +2,21 @@
 //! as `pam.JointLoop`. One enum over `N = 1..=8` for the configuration and
 //! one for the running loop. Conversion and forwarding only.
 
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector3};
 use numpy::IntoPyArray;
 use pam_core::control::joint::{
     FeedForward, JointLoopConfig, JointSpaceConfig, JointSpaceLoop, LawConfig, ScalingReference,
+    ToolPoint,
 };
+use pam_core::control::pressure::FlatnessConfig;
 use pam_core::pipeline::{ArmMeasurements, Loop, Measurements, Wrench, MAX_FORCE_SENSORS};
+use pam_core::presets::seed003::{seed003_flatness, seed003_observer, SEED003_OBSERVER_FEEDBACK};
 use pam_core::sim::setpoint::JointTarget;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::values;
-use crate::plant::arm::{angles, AnyArm, PyArm};
+use crate::convert::{values, vector3};
+use crate::plant::arm::{angles, arm_dispatch, AnyArm, PyArm};
 use crate::{bad, fault_name, KernelError, PA_PER_BAR};
 
 /// A loop configuration of any supported length.
@@ -77,20 +80,86 @@ fn feedforward_name(f: FeedForward) -> &'static str {
     }
 }
 
-/// The scaled seed 000 configuration for `arm` at `pose` (a passive joint
-/// gets no controller).
-fn scaled<const N: usize>(
-    arm: &pam_core::plant::arm::Arm<f64, N>,
-    pose_deg: &Bound<'_, PyAny>,
+/// What a `JointLoop` adds to the scaled cascade.
+struct Options {
     ts: f64,
     factor: f64,
     feedforward: FeedForward,
+    flatness: Option<FlatnessConfig<f64>>,
+    /// `K_O` (1/s): one for every joint, or one per joint.
+    observer_gain: Option<Vec<f64>>,
+    tool: Option<(usize, Vector3<f64>)>,
+    co_contraction_bar: f64,
+    /// The joints the observer feeds back on (all when absent).
+    observer_feedback: Option<Vec<bool>>,
+}
+
+/// The scaled seed 000 configuration for `arm` at `pose` (a passive joint
+/// gets no controller) with `options`. The observer's and the velocity
+/// filters' sample time is the loop's; the tool point defaults to the
+/// arm's first force site.
+fn scaled<const N: usize>(
+    arm: &pam_core::plant::arm::Arm<f64, N>,
+    pose_deg: &Bound<'_, PyAny>,
+    options: &Options,
 ) -> PyResult<JointSpaceConfig<f64, N>> {
     let pose = angles("pose_deg", pose_deg)?;
     let reference = ScalingReference::seed000().map_err(KernelError)?;
-    Ok(JointSpaceConfig::scaled(arm, &pose, ts, &reference, factor)
+    let mut config = JointSpaceConfig::scaled(arm, &pose, options.ts, &reference, options.factor)
         .map_err(KernelError)?
-        .with_feedforward(feedforward))
+        .with_feedforward(options.feedforward)
+        .with_flatness(options.flatness.map(|f| FlatnessConfig {
+            ts: options.ts,
+            ..f
+        }))
+        .with_co_contraction(options.co_contraction_bar)
+        .map_err(|e| {
+            KernelError(e.renamed(match e.parameter() {
+                "mean_pressure_bar" => "co_contraction_bar",
+                other => other,
+            }))
+        })?;
+    config.velocity_filter.ts = options.ts;
+    if let Some(gains) = &options.observer_gain {
+        let mut observer = seed003_observer::<f64, N>();
+        observer.gains = match gains.as_slice() {
+            [k] => SVector::from_element(*k),
+            per_joint if per_joint.len() == N => SVector::from_column_slice(per_joint),
+            _ => {
+                return Err(bad(
+                    "observer_gain",
+                    &format!("must be one gain or one per joint ({N})"),
+                ))
+            }
+        };
+        observer.differentiator.ts = options.ts;
+        let site = arm.sites().iter().flatten().next();
+        let tool = match options.tool {
+            Some((link, point)) => Some(ToolPoint { link, point }),
+            None => site.map(|s| ToolPoint {
+                link: s.link,
+                point: s.point,
+            }),
+        };
+        config = config.with_observer(Some(observer)).with_tool(tool);
+        if let Some(mask) = &options.observer_feedback {
+            let mask: [bool; N] = mask.as_slice().try_into().map_err(|_| {
+                bad(
+                    "observer_feedback",
+                    &format!("must hold one flag per joint ({N})"),
+                )
+            })?;
+            config = config.with_observer_feedback(mask);
+        }
+    } else if options.tool.is_some() {
+        return Err(bad("tool", "needs an observer (set observer_gain)"));
+    } else if options.observer_feedback.is_some() {
+        return Err(bad(
+            "observer_feedback",
+            "needs an observer (set observer_gain)",
+        ));
+    }
+    Ok(config)
 }
 
 /// One tick's readings of an `N`-joint arm from per-joint arrays.
@@ -204,24 +273,70 @@ pub(crate) struct PyJointLoop {
 #[pymethods]
 impl PyJointLoop {
     #[new]
-    #[pyo3(signature = (arm, *, pose_deg, ts = 0.0005, feedforward = "none", gain_factor = 0.5))]
+    #[pyo3(signature = (arm, *, pose_deg, ts = 0.0005, feedforward = "none", gain_factor = 0.5,
+        pressure = "pi", flatness_gain = 60.0, observer_gain = None, tool = None,
+        co_contraction_bar = 3.0, observer_feedback = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         arm: PyRef<'_, PyArm>,
         pose_deg: &Bound<'_, PyAny>,
         ts: f64,
         feedforward: &str,
         gain_factor: f64,
+        pressure: &str,
+        flatness_gain: f64,
+        observer_gain: Option<Bound<'_, PyAny>>,
+        tool: Option<(i64, Bound<'_, PyAny>)>,
+        co_contraction_bar: f64,
+        observer_feedback: Option<Vec<bool>>,
     ) -> PyResult<Self> {
-        let ff = feedforward_of(feedforward)?;
+        let observer_gain = match observer_gain {
+            None => None,
+            Some(g) => Some(match g.extract::<f64>() {
+                Ok(k) => vec![k],
+                Err(_) => g.extract::<Vec<f64>>().map_err(|_| {
+                    bad("observer_gain", "must be a number or one number per joint")
+                })?,
+            }),
+        };
+        let flatness = match pressure {
+            "pi" => None,
+            "flatness" => Some(FlatnessConfig {
+                gain: flatness_gain,
+                ..seed003_flatness()
+            }),
+            _ => return Err(bad("pressure", "must be 'pi' or 'flatness'")),
+        };
+        let tool = match tool {
+            Some((link, point)) => {
+                let dof = arm_dispatch!(&arm.inner, a => a.joints().len());
+                let link = usize::try_from(link)
+                    .ok()
+                    .filter(|l| *l < dof)
+                    .ok_or_else(|| bad("tool", &format!("link must be 0 to {}", dof - 1)))?;
+                Some((link, vector3("tool", &point)?))
+            }
+            None => None,
+        };
+        let options = Options {
+            ts,
+            factor: gain_factor,
+            feedforward: feedforward_of(feedforward)?,
+            flatness,
+            observer_gain,
+            tool,
+            co_contraction_bar,
+            observer_feedback,
+        };
         let config = match &arm.inner {
-            AnyArm::A1(a) => AnyJointConfig::J1(scaled(a, pose_deg, ts, gain_factor, ff)?),
-            AnyArm::A2(a) => AnyJointConfig::J2(scaled(a, pose_deg, ts, gain_factor, ff)?),
-            AnyArm::A3(a) => AnyJointConfig::J3(scaled(a, pose_deg, ts, gain_factor, ff)?),
-            AnyArm::A4(a) => AnyJointConfig::J4(scaled(a, pose_deg, ts, gain_factor, ff)?),
-            AnyArm::A5(a) => AnyJointConfig::J5(scaled(a, pose_deg, ts, gain_factor, ff)?),
-            AnyArm::A6(a) => AnyJointConfig::J6(scaled(a, pose_deg, ts, gain_factor, ff)?),
-            AnyArm::A7(a) => AnyJointConfig::J7(scaled(a, pose_deg, ts, gain_factor, ff)?),
-            AnyArm::A8(a) => AnyJointConfig::J8(scaled(a, pose_deg, ts, gain_factor, ff)?),
+            AnyArm::A1(a) => AnyJointConfig::J1(scaled(a, pose_deg, &options)?),
+            AnyArm::A2(a) => AnyJointConfig::J2(scaled(a, pose_deg, &options)?),
+            AnyArm::A3(a) => AnyJointConfig::J3(scaled(a, pose_deg, &options)?),
+            AnyArm::A4(a) => AnyJointConfig::J4(scaled(a, pose_deg, &options)?),
+            AnyArm::A5(a) => AnyJointConfig::J5(scaled(a, pose_deg, &options)?),
+            AnyArm::A6(a) => AnyJointConfig::J6(scaled(a, pose_deg, &options)?),
+            AnyArm::A7(a) => AnyJointConfig::J7(scaled(a, pose_deg, &options)?),
+            AnyArm::A8(a) => AnyJointConfig::J8(scaled(a, pose_deg, &options)?),
         };
         let inner = match &config {
             AnyJointConfig::J1(c) => AnyJointLoop::J1(c.build().map_err(KernelError)?),
@@ -276,11 +391,57 @@ impl PyJointLoop {
         joint_dispatch!(AnyJointLoop, &self.inner, l => l.fault().map(fault_name))
     }
 
-    /// The feed-forward torques (N m) of the last tick (NaN without).
+    /// `"pi"` (seed 000's PI pressure loops) or `"flatness"` (seed 003's
+    /// flatness-based pressure control).
+    #[getter]
+    fn pressure(&self) -> &'static str {
+        let flat = joint_dispatch!(AnyJointConfig, &self.config, c => c.joints.iter().any(|j| {
+            matches!(j, JointLoopConfig::Muscle { flatness: Some(_), .. })
+        }));
+        if flat {
+            "flatness"
+        } else {
+            "pi"
+        }
+    }
+
+    /// The disturbance observer's bandwidth `K_O` per joint (1/s), or
+    /// None without.
+    #[getter]
+    fn observer_gain(&self) -> Option<Vec<f64>> {
+        joint_dispatch!(AnyJointConfig, &self.config, c => c.observer.map(|o| o.gains.iter().copied().collect()))
+    }
+
+    /// The joints whose command takes the observer's estimate back, or
+    /// None without an observer.
+    #[getter]
+    fn observer_feedback(&self) -> Option<Vec<bool>> {
+        joint_dispatch!(AnyJointConfig, &self.config, c => c.observer.map(|_| c.observer_feedback.to_vec()))
+    }
+
+    /// The tool point `(link, (x, y, z))` whose force the observer's
+    /// estimate is read as, or None.
+    #[getter]
+    fn tool(&self) -> Option<(usize, (f64, f64, f64))> {
+        joint_dispatch!(AnyJointConfig, &self.config, c => c.tool.map(|t| (t.link, (t.point.x, t.point.y, t.point.z))))
+    }
+
+    /// The last tick's model-based torques: `feedforward_torque` and
+    /// `disturbance_torque` (N m per joint) and `tool_force` (N, base
+    /// frame); NaN where the loop has none.
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        let tau: Vec<f64> = joint_dispatch!(AnyJointLoop, &self.inner, l => l.report().feedforward_torque.iter().copied().collect());
+        let (tau, dis, force): (Vec<f64>, Vec<f64>, Vec<f64>) = joint_dispatch!(AnyJointLoop, &self.inner, l => {
+            let r = l.report();
+            (
+                r.feedforward_torque.iter().copied().collect(),
+                r.disturbance_torque.iter().copied().collect(),
+                r.tool_force.iter().copied().collect(),
+            )
+        });
         d.set_item("feedforward_torque", tau.into_pyarray(py))?;
+        d.set_item("disturbance_torque", dis.into_pyarray(py))?;
+        d.set_item("tool_force", force.into_pyarray(py))?;
         Ok(d)
     }
 
@@ -319,11 +480,15 @@ impl PyJointLoop {
     }
 
     fn __repr__(&self) -> String {
+        let observer = self
+            .observer_gain()
+            .map_or_else(|| "None".to_string(), |g| format!("{g:?}"));
         format!(
-            "JointLoop(dof={}, ts={}, feedforward={:?})",
+            "JointLoop(dof={}, ts={}, feedforward={:?}, pressure={:?}, observer_gain={observer})",
             self.dof(),
             self.ts(),
-            self.feedforward()
+            self.feedforward(),
+            self.pressure(),
         )
     }
 }
@@ -331,5 +496,9 @@ impl PyJointLoop {
 /// Registers `pam.JointLoop`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJointLoop>()?;
+    m.add(
+        "SEED003_OBSERVER_FEEDBACK",
+        SEED003_OBSERVER_FEEDBACK.to_vec(),
+    )?;
     Ok(())
 }

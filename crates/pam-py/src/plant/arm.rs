@@ -14,7 +14,7 @@ use pam_core::plant::muscle::Dmsp20;
 use pam_core::plant::pneumatics::{Pneumatics, ValveConfig};
 use pam_core::plant::rig::PulleyGeometry;
 use pam_core::plant::stops::LimitStops;
-use pam_core::presets::seed003::seed003_arm;
+use pam_core::presets::seed003::{seed003_arm, seed003_rig};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -54,6 +54,7 @@ macro_rules! arm_dispatch {
         }
     };
 }
+pub(crate) use arm_dispatch;
 
 /// Keys a joint's dict may hold, by kind.
 const COMMON_KEYS: [&str; 6] = [
@@ -334,10 +335,33 @@ impl PyArm {
         })
     }
 
+    /// Seed 003's single-joint test rig (`pam_core::presets::seed003`,
+    /// section 2: `J q'' - m g s cos(q - q0) + d q' = Q`): a 3 kg arm,
+    /// centre of gravity 0.25 m out, `J = 0.2 kg m^2`, `d = 0.5 N m s/rad`,
+    /// on a horizontal axis, horizontal at 0 deg, driven by a 400 mm muscle
+    /// pair on a 50 mm pulley (+/- 45.8 deg), a force site at its end (0.5 m).
+    #[staticmethod]
+    fn seed003_rig() -> PyResult<Self> {
+        Ok(Self {
+            inner: AnyArm::A1(seed003_rig().map_err(KernelError)?),
+        })
+    }
+
     /// Number of joints.
     #[getter]
     fn dof(&self) -> usize {
         arm_dispatch!(&self.inner, a => a.joints().len())
+    }
+
+    /// The force/torque sensor sites `(link, (x, y, z))` (link frame, m).
+    #[getter]
+    fn sites(&self) -> Vec<(usize, (f64, f64, f64))> {
+        arm_dispatch!(&self.inner, a => a
+            .sites()
+            .iter()
+            .flatten()
+            .map(|s| (s.link, (s.point.x, s.point.y, s.point.z)))
+            .collect())
     }
 
     /// The chain.
@@ -372,14 +396,16 @@ impl PyArm {
             .collect())
     }
 
-    /// Every joint's parameters as dicts (SI units), for logs and tests.
+    /// Every joint's parameters as dicts, in the constructor's keys and
+    /// units: `pam.Arm(arm.chain, arm.parameters(), sites=arm.sites)`
+    /// rebuilds the arm (edit a dict first for a variant of it).
     fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
         arm_dispatch!(&self.inner, a => {
             for j in a.joints() {
                 let d = PyDict::new(py);
                 d.set_item("friction", j.friction)?;
-                d.set_item("limits", (j.limits.min, j.limits.max))?;
+                d.set_item("limits_deg", (j.limits.min.to_degrees(), j.limits.max.to_degrees()))?;
                 d.set_item("limit_stiffness", j.limits.stiffness)?;
                 d.set_item("limit_damping", j.limits.damping)?;
                 match &j.actuator {
@@ -388,10 +414,13 @@ impl PyArm {
                         d.set_item("kind", "muscle")?;
                         d.set_item("rest_length", c.geometry.rest_length())?;
                         d.set_item("lever_radius", c.geometry.lever_radius())?;
-                        d.set_item("neutral_angle", c.geometry.neutral_angle())?;
+                        d.set_item("neutral_angle_deg", c.geometry.neutral_angle().to_degrees())?;
                         d.set_item("neutral_contraction", c.geometry.neutral_contraction())?;
-                        d.set_item("hysteresis_band", c.hysteresis.map_or(0.0, |h| h.band()))?;
-                        d.set_item("supply", c.pneumatics.supply)?;
+                        d.set_item("hysteresis", c.hysteresis.is_some())?;
+                        if let Some(h) = c.hysteresis {
+                            d.set_item("hysteresis_band_n", h.band())?;
+                        }
+                        d.set_item("supply_bar", c.pneumatics.supply / PA_PER_BAR)?;
                     }
                     JointActuator::Motor(m) => {
                         let c = m.config();
