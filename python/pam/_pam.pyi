@@ -689,3 +689,154 @@ def simulate_arm(
     measured_angle, valve_up, valve_down, pressure_ref_up,
     pressure_ref_down, motor_torque_command, feedforward_torque; ``time``
     ``(rows,)``; ``fault``."""
+
+# --- seed 003 blocks: valve inverse, flatness pressure control, torque ------
+# --- allocation, calibrated torque model, disturbance observer --------------
+
+__all__ += [
+    "CalibratedTorque",
+    "DisturbanceObserver",
+    "FlatnessPressure",
+    "allocate_torque",
+    "muscle_torque_coefficients",
+    "valve_chamber_flow",
+    "valve_command_for_flow",
+]
+
+def valve_command_for_flow(
+    mass_flow: ArrayLike,
+    pressure_pa: ArrayLike,
+    *,
+    supply_pa: float = 7.0e5,
+    atmosphere_pa: float = 1.013e5,
+    temperature: float = 293.15,
+    conductance: float = 2.7e-8,
+    critical_ratio: float = 0.3,
+    dead_band: float = 0.05,
+    leak_fraction: float = 0.005,
+) -> dict[str, NDArray[Any]]:
+    """The MPYE valve command for net mass flow ``mass_flow`` (kg/s) into a
+    chamber at absolute ``pressure_pa``, element-wise: arrays ``volts`` (V),
+    ``spool`` (-1..1) and ``saturated`` (bool: beyond the valve's authority,
+    the spool at its stop)."""
+
+def valve_chamber_flow(
+    pressure_pa: ArrayLike,
+    spool: ArrayLike,
+    *,
+    supply_pa: float = 7.0e5,
+    atmosphere_pa: float = 1.013e5,
+    temperature: float = 293.15,
+    conductance: float = 2.7e-8,
+    critical_ratio: float = 0.3,
+    leak_fraction: float = 0.005,
+) -> _FloatArray:
+    """Net mass flow (kg/s) into a chamber at absolute ``pressure_pa`` with
+    the spool at ``spool`` (-1 exhaust .. 1 fill), element-wise."""
+
+def muscle_torque_coefficients(arm: Arm, joint: int, angle_deg: float) -> tuple[float, float, float]:
+    """``(A, B, C)`` of a muscle joint at ``angle_deg``:
+    ``Q = A p_down - B p_up + C`` (N m, gauge bar; A, B in N m/bar)."""
+
+def allocate_torque(
+    coefficients: ArrayLike, torque: float, mean_bar: float, max_bar: float
+) -> dict[str, float]:
+    """Pressure references for ``torque`` (N m) by the affine model
+    ``(A, B, C)``: keys ``pressure_up_bar``, ``pressure_down_bar``,
+    ``torque`` (what they give), ``mean_bar``."""
+
+@final
+class FlatnessPressure:
+    """Seed 003's flatness-based pressure control of muscle joint ``joint``
+    of ``arm`` (degrees, gauge bar)."""
+
+    def __new__(
+        cls,
+        arm: Arm,
+        joint: int,
+        *,
+        gain: float = 60.0,
+        reference_filter: float = 0.002,
+        ts: float = 0.0005,
+    ) -> Self: ...
+    @property
+    def ts(self) -> float: ...
+    @property
+    def gain(self) -> float: ...
+    @property
+    def reference_filter(self) -> float: ...
+    def parameters(self) -> dict[str, float]: ...
+    def desired_flow(
+        self,
+        pressure_ref_up_bar: float,
+        pressure_ref_down_bar: float,
+        angle_deg: float,
+        pressure_up_bar: float,
+        pressure_down_bar: float,
+        velocity_deg_s: float = 0.0,
+        *,
+        rate_up_bar_s: float = 0.0,
+        rate_down_bar_s: float = 0.0,
+    ) -> tuple[float, float]:
+        """Mass flows ``(up, down)`` (kg/s)."""
+    def step(
+        self,
+        pressure_ref_up_bar: float,
+        pressure_ref_down_bar: float,
+        angle_deg: float,
+        pressure_up_bar: float,
+        pressure_down_bar: float,
+        velocity_deg_s: float = 0.0,
+    ) -> Actuation: ...
+    def reset(self) -> None: ...
+
+@final
+class CalibratedTorque:
+    """Seed 003's locally calibrated torque model ``Q = A p_down - B p_up + C``
+    (degrees, gauge bar; A, B in N m/bar)."""
+
+    @staticmethod
+    def fit(
+        min_deg: float,
+        max_deg: float,
+        angle_deg: ArrayLike,
+        pressure_up_bar: ArrayLike,
+        pressure_down_bar: ArrayLike,
+        torque: ArrayLike,
+        *,
+        points: Literal[5, 9, 13, 17, 25, 33] = 13,
+    ) -> CalibratedTorque: ...
+    @property
+    def points(self) -> int: ...
+    @property
+    def range_deg(self) -> tuple[float, float]: ...
+    def coefficients(self, angle_deg: float) -> tuple[float, float, float]: ...
+    def torque(self, angle_deg: ArrayLike, pressure_up_bar: ArrayLike, pressure_down_bar: ArrayLike) -> _FloatArray: ...
+
+@final
+class DisturbanceObserver:
+    """Seed 003's disturbance torque observer on a Chain (rad, N m)."""
+
+    def __new__(
+        cls,
+        chain: Chain,
+        *,
+        gains: ArrayLike | None = None,
+        ts: float = 0.0005,
+        cutoff_hz: float = 30.0,
+        damping: float = 1.0,
+        friction: ArrayLike | None = None,
+    ) -> Self: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def ts(self) -> float: ...
+    @property
+    def estimate(self) -> _FloatArray: ...
+    @property
+    def velocity(self) -> _FloatArray: ...
+    def update(self, q: ArrayLike, nominal_torque: ArrayLike) -> _FloatArray: ...
+    def tool_force(
+        self, q: ArrayLike, link: int = -1, point: ArrayLike | None = None, damping: float = 0.0
+    ) -> _FloatArray: ...
+    def reset(self) -> None: ...

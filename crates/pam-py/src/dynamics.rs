@@ -256,7 +256,7 @@ fn scalars<'py>(py: Python<'py>, n: Option<usize>, data: Vec<f64>) -> PyResult<B
 }
 
 /// A link index, negative from the end (-1 the last link).
-fn link_index<const N: usize>(link: i64) -> PyResult<usize> {
+pub(crate) fn link_index<const N: usize>(link: i64) -> PyResult<usize> {
     let i = if link < 0 { link + N as i64 } else { link };
     if (0..N as i64).contains(&i) {
         Ok(i as usize)

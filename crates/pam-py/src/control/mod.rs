@@ -10,6 +10,7 @@ pub(crate) mod cascade;
 pub(crate) mod design;
 pub(crate) mod interaction;
 pub(crate) mod joint;
+pub(crate) mod pressure;
 
 /// What one loop tick commands.
 #[pyclass(name = "Actuation", module = "pam._pam", frozen)]
@@ -57,5 +58,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     design::register(m)?;
     interaction::register(m)?;
     joint::register(m)?;
+    pressure::register(m)?;
     Ok(())
 }

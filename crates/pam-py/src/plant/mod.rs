@@ -4,8 +4,10 @@
 use pyo3::prelude::*;
 
 pub(crate) mod arm;
+pub(crate) mod muscle_pair;
 mod papers;
 mod rig;
+mod valve;
 
 pub(crate) use rig::PyRig;
 
@@ -14,5 +16,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rig::register(m)?;
     arm::register(m)?;
     papers::register(m)?;
+    valve::register(m)?;
+    muscle_pair::register(m)?;
     Ok(())
 }
