@@ -649,3 +649,44 @@ def test_bad_samples_and_readings_are_named():
     model = fit(-30, 30, q, up, down, tau)
     raises_named("angle_deg", model.coefficients, math.nan)
     raises_named("pressure_down_bar", model.torque, [0.0, 1.0], [3.0, 3.0], [3.0])
+
+
+# ---------------------------------------------------------------------------
+# fuzz: arbitrary floats give a result or a ValueError, never a crash
+
+SPECIAL = [0.0, -0.0, 1.0, -1.0, 1e-300, -1e-300, 1e300, -1e300, math.nan, math.inf, -math.inf, 5e-324]
+anyf = st.one_of(st.sampled_from(SPECIAL), st.floats(allow_nan=True, allow_infinity=True))
+
+
+def check(fn, *args, **kwargs):
+    """A result, or a ValueError; anything else (pyo3's PanicException is a
+    BaseException) fails."""
+    try:
+        return fn(*args, **kwargs)
+    except ValueError:
+        return None
+    except BaseException as e:  # noqa: BLE001
+        pytest.fail(f"{fn.__name__}{args}{kwargs} raised {type(e).__name__}: {e}")
+
+
+@settings(max_examples=300)
+@given(st.lists(anyf, min_size=12, max_size=12), st.integers(-10, 10))
+def test_fuzz_the_seed003_entry_points(x, joint):
+    c = check(pam.valve_command_for_flow, [x[0]], [x[1]], supply_pa=abs(x[2]) if x[2] == x[2] else x[2])
+    if c is not None:
+        assert np.all((c["volts"] >= 0.0) & (c["volts"] <= 10.0))
+    check(pam.valve_chamber_flow, [x[1]], [x[3]], temperature=x[4])
+    check(pam.muscle_torque_coefficients, ARM, joint, x[5])
+    a = check(pam.allocate_torque, (x[6], x[7], x[8]), x[9], x[10], x[11])
+    if a is not None:
+        assert all(math.isfinite(v) for v in a.values()), a
+    ctrl = check(pam.FlatnessPressure, ARM, joint, gain=x[0], reference_filter=x[1], ts=x[2])
+    if ctrl is not None:
+        check(ctrl.step, *x[3:9])
+        check(ctrl.desired_flow, *x[3:9], rate_up_bar_s=x[9], rate_down_bar_s=x[10])
+    obs = check(pam.DisturbanceObserver, CHAIN, gains=x[0], ts=x[1], cutoff_hz=x[2], damping=x[3], friction=x[4])
+    if obs is not None:
+        check(obs.update, x[5:12], x[:7])
+        check(obs.tool_force, x[3:10], joint, x[:3], x[11])
+    q = np.array(x[:10])
+    check(pam.CalibratedTorque.fit, x[10], x[11], q, q[::-1], np.roll(q, 1), np.roll(q, 2), points=5)

@@ -83,7 +83,9 @@ fn allocate_torque<'py>(
     max_bar: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let k = floats("coefficients", coefficients, &[3])?;
-    if k[0] <= 0.0 || k[1] <= 0.0 {
+    let (a, b) = (k[0] / PA_PER_BAR, k[1] / PA_PER_BAR);
+    // normal (not denormal) per Pa, so that the model's inverse is finite
+    if !(a > 0.0 && b > 0.0 && a.is_normal() && b.is_normal()) {
         return Err(bad(
             "coefficients",
             "must have A > 0 and B > 0 (each muscle's torque grows with its pressure)",
@@ -93,11 +95,18 @@ fn allocate_torque<'py>(
     positive("max_bar", max_bar).map_err(KernelError)?;
     in_range("mean_bar", mean_bar, 0.0, max_bar).map_err(KernelError)?;
     let x = allocate(
-        (k[0] / PA_PER_BAR, k[1] / PA_PER_BAR, k[2]),
+        (a, b, k[2]),
         torque,
         mean_bar * PA_PER_BAR,
         max_bar * PA_PER_BAR,
     );
+    let results = [x.pressures.up, x.pressures.down, x.torque, x.mean];
+    if !results.iter().all(|v| v.is_finite()) {
+        return Err(bad(
+            "coefficients",
+            "give no finite allocation for this torque (the model's scale overflows)",
+        ));
+    }
     let d = PyDict::new(py);
     d.set_item("pressure_up_bar", x.pressures.up / PA_PER_BAR)?;
     d.set_item("pressure_down_bar", x.pressures.down / PA_PER_BAR)?;
