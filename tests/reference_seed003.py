@@ -302,19 +302,23 @@ def observe(q, nominal, inverse_dynamics, gains, ts, cutoff_hz=30.0, damping=1.0
     exact solution of ``x' = K (r - x)`` over ``ts`` is ``x(t + ts) = r +
     (x(t) - r) e^(-K ts)``. The velocity and acceleration estimates come
     from each joint's state-variable filter
-    (:func:`reference_interaction.differentiate`). ``q`` and ``nominal``
-    are ``(n, N)`` sample arrays; returns the estimates ``(n, N)`` and the
-    velocities ``(n, N)``."""
+    (:func:`reference_interaction.differentiate`); the nominal torques go
+    through the same filter, read as its value extrapolated over the sample
+    (``x + ts (x' + ts x'')``) so that both sides of the residual carry the
+    same lag. ``q`` and ``nominal`` are ``(n, N)`` sample arrays; returns
+    the estimates ``(n, N)`` and the velocities ``(n, N)``."""
     from reference_interaction import differentiate
 
     q = np.asarray(q, dtype=float)
-    nominal = np.asarray(nominal, dtype=float)
+    nominal = np.array(nominal, dtype=float)
     n, dof = q.shape
     gains = np.broadcast_to(np.asarray(gains, dtype=float), (dof,))
     friction = np.zeros(dof) if friction is None else np.broadcast_to(np.asarray(friction, float), (dof,))
     qd, qdd = np.empty_like(q), np.empty_like(q)
     for j in range(dof):
         _, qd[:, j], qdd[:, j] = differentiate(q[:, j], ts, cutoff_hz, damping)
+        value, rate, second = differentiate(nominal[:, j], ts, cutoff_hz, damping)
+        nominal[:, j] = value + ts * (rate + ts * second)
     x = np.zeros(dof)
     out = np.empty_like(q)
     decay = np.exp(-gains * ts)

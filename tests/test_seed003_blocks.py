@@ -164,15 +164,14 @@ def test_at_supply_no_fill_and_at_atmosphere_no_exhaust(temperature):
     assert not saturated and float(valve.flow(ATM, valve.spool_command(volts))) == pytest.approx(mdot, rel=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="kernel: above supply (below atmosphere) the inverse saturates toward the "
-                   "opening that moves the flow away from the demand (reported, not fixed here)")
 @pytest.mark.parametrize("p, mdot", [(7.5e5, 0.0), (0.8e5, 0.0)])
 def test_outside_supply_and_atmosphere_the_stop_is_the_best_one(p, mdot):
     """Above supply every opening lowers the net flow (the fill orifice flows
     back to supply) and below atmosphere every opening raises it (the
     exhaust draws air in), so for a demand above (below) the closed valve's
     flow the closed valve is the nearest the valve can come."""
-    volts, _, _ = command(mdot, p)
+    volts, spool, saturated = command(mdot, p)
+    assert (volts, spool, saturated) == (5.0, 0.0, True)
     nearest = min(abs(float(VALVE.flow(p, s)) - mdot) for s in np.linspace(-1.0, 1.0, 401))
     assert abs(flow_back(volts, p) - mdot) <= nearest + 1e-12
 

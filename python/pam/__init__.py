@@ -13,6 +13,7 @@ from pam._pam import (
     CALIBRATION_PLAN,
     DMSP20_FORCE_D,
     DMSP20_FORCE_PHI,
+    SEED003_OBSERVER_FEEDBACK,
     TABLE_1,
     Actuation,
     AdaptiveController,
@@ -53,13 +54,14 @@ from pam._pam import (
     valve_command_for_flow,
     valve_mass_flow,
 )
-from pam import arms, scenarios, seed000, urdf
+from pam import arms, scenarios, seed000, seed003, urdf
 from pam.run import Run, StepMetrics, simulate
 
 __all__ = [
     "CALIBRATION_PLAN",
     "DMSP20_FORCE_D",
     "DMSP20_FORCE_PHI",
+    "SEED003_OBSERVER_FEEDBACK",
     "TABLE_1",
     "Actuation",
     "AdaptiveController",
@@ -100,6 +102,7 @@ __all__ = [
     "scenarios",
     "schedule_weights_deg",
     "seed000",
+    "seed003",
     "simulate",
     "urdf",
     "solve_diophantine",

@@ -17,6 +17,7 @@ __all__ = [
     "JointLoop",
     "JointTrajectory",
     "simulate_arm",
+    "SEED003_OBSERVER_FEEDBACK",
     "DMSP20_FORCE_D",
     "DMSP20_FORCE_PHI",
     "Actuation",
@@ -557,6 +558,21 @@ class Chain:
     def forward_kinematics(self, q: ArrayLike) -> _FloatArray: ...
     def point_position(self, q: ArrayLike, link: int = -1, point: ArrayLike | None = None) -> _FloatArray: ...
     def jacobian(self, q: ArrayLike, link: int = -1, point: ArrayLike | None = None) -> _FloatArray: ...
+    def inverse_kinematics(
+        self,
+        targets: ArrayLike,
+        start: ArrayLike,
+        link: int = -1,
+        point: ArrayLike | None = None,
+        *,
+        active: Sequence[bool] | None = None,
+        damping: float = 1e-3,
+        tolerance: float = 1e-9,
+        max_iterations: int = 100,
+    ) -> _FloatArray:
+        """Damped least squares: joint positions (rad) putting ``point`` on
+        ``link`` at each target (base frame, m), only the ``active`` joints
+        moving; ``(N,)`` or ``(n, N)``."""
     def jacobian_bias(
         self, q: ArrayLike, qd: ArrayLike, link: int = -1, point: ArrayLike | None = None
     ) -> _FloatArray: ...
@@ -597,6 +613,12 @@ class Arm:
     @staticmethod
     def seed003() -> Arm:
         """The seed 003 7-axis arm as the kernel's preset builds it."""
+    @staticmethod
+    def seed003_rig() -> Arm:
+        """Seed 003's single-joint test rig (section 2): a 3 kg arm on a
+        horizontal axis driven by one muscle pair, a force site at its end."""
+    @property
+    def sites(self) -> list[tuple[int, tuple[float, float, float]]]: ...
     @property
     def dof(self) -> int: ...
     @property
@@ -627,6 +649,12 @@ class JointLoop:
         ts: float = 0.0005,
         feedforward: Literal["none", "gravity", "full"] = "none",
         gain_factor: float = 0.5,
+        pressure: Literal["pi", "flatness"] = "pi",
+        flatness_gain: float = 60.0,
+        observer_gain: float | Sequence[float] | None = None,
+        tool: tuple[int, Sequence[float]] | None = None,
+        co_contraction_bar: float = 3.0,
+        observer_feedback: Sequence[bool] | None = None,
     ) -> Self: ...
     @property
     def ts(self) -> float: ...
@@ -634,6 +662,14 @@ class JointLoop:
     def dof(self) -> int: ...
     @property
     def feedforward(self) -> str: ...
+    @property
+    def pressure(self) -> str: ...
+    @property
+    def observer_gain(self) -> list[float] | None: ...
+    @property
+    def observer_feedback(self) -> list[bool]: ...
+    @property
+    def tool(self) -> tuple[int, tuple[float, float, float]] | None: ...
     @property
     def fault(self) -> str | None: ...
     def gains(self) -> list[tuple[float, float, float]]: ...
@@ -667,6 +703,16 @@ class JointTrajectory:
     @property
     def ts(self) -> float: ...
     def values(self, n: int) -> _FloatArray: ...
+    @staticmethod
+    def sampled(
+        position_deg: ArrayLike,
+        *,
+        ts: float = 0.0005,
+        velocity_deg_s: ArrayLike | None = None,
+        acceleration_deg_s2: ArrayLike | None = None,
+    ) -> JointTrajectory:
+        """A trajectory sampled beforehand, one ``(n, N)`` row per tick
+        (derivatives by central differences when absent)."""
 
 def simulate_arm(
     arm: Arm,
@@ -683,12 +729,19 @@ def simulate_arm(
     pressure_noise_bar: float = 0.002,
     wrench_noise: float = 0.1,
     seed: int = 1,
+    wrenches: Sequence[tuple[float, int, Sequence[float]]] = ...,
 ) -> dict[str, Any]:
     """Arrays of shape ``(rows, N)`` keyed setpoint, setpoint_velocity,
     angle, velocity, pressure_up, pressure_down, actuator_torque,
     measured_angle, valve_up, valve_down, pressure_ref_up,
-    pressure_ref_down, motor_torque_command, feedforward_torque; ``time``
-    ``(rows,)``; ``fault``."""
+    pressure_ref_down, motor_torque_command, feedforward_torque,
+    disturbance_torque; ``tool_force_estimate`` ``(rows, 3)``; ``time``
+    ``(rows,)``; ``fault``. ``wrenches``: ``(time s, site, wrench)``
+    events applied from that time on."""
+
+#: The joints of the seed 003 arm whose command takes the observer's
+#: estimate back (joints 1, 2, 4; the wrist limit-cycles with it).
+SEED003_OBSERVER_FEEDBACK: list[bool]
 
 # --- seed 003 blocks: valve inverse, flatness pressure control, torque ------
 # --- allocation, calibrated torque model, disturbance observer --------------

@@ -770,7 +770,9 @@ impl PyChain {
     /// `tolerance` (m). Returns `(N,)` or `(n, N)`; a row that is not
     /// reached raises PamError naming `targets`.
     #[pyo3(signature = (targets, start, link = -1, point = None, *, active = None, damping = 1e-3,
-        tolerance = 1e-9, max_iterations = 100))]
+        tolerance = 1e-9, max_iterations = 100),
+        text_signature = "(self, /, targets, start, link=-1, point=None, *, active=None, damping=1e-3, \
+            tolerance=1e-9, max_iterations=100)")]
     #[allow(clippy::too_many_arguments)]
     fn inverse_kinematics<'py>(
         &self,

@@ -194,7 +194,10 @@ impl<T: Real> ValveConfig<T> {
     /// Where the law is flat (the chamber at supply pressure cannot fill,
     /// at atmosphere cannot exhaust) or the flow asked for exceeds the full
     /// opening's (choked or not), the spool goes to its stop and
-    /// `saturated` says so; near zero flow the inverse is continuous and
+    /// `saturated` says so. Where it is reversed (a chamber above supply
+    /// flows back through the fill orifice, one below atmosphere draws air
+    /// in through the exhaust), every opening on the side asked for moves
+    /// the flow away from the demand, so the valve closes, `saturated`; near zero flow the inverse is continuous and
     /// crosses the dead band (dead-band compensation: a small spool demand
     /// maps to just outside the band). The voltage inverts
     /// [`ValveConfig::spool_command`].
@@ -221,6 +224,9 @@ impl<T: Real> ValveConfig<T> {
             (excess / side, false)
         } else if excess == T::zero() {
             (T::zero(), false)
+        } else if side < T::zero() {
+            // reversed on that side: closed is the nearest
+            (T::zero(), true)
         } else {
             // no authority on that side: the stop in the direction asked
             let stop = if excess > T::zero() { one } else { -one };
@@ -411,6 +417,12 @@ mod tests {
         // choked: asking for more than the full opening gives saturates
         let c = v.command_for_flow(1.0, 2e5, supply, atm, t);
         assert!(c.saturated && c.spool == 1.0);
+        // above supply the fill orifice flows back, below atmosphere the
+        // exhaust draws in: no opening on the side asked for helps
+        for (p, mdot) in [(7.5e5, 1e-3), (0.8e5, -1e-3)] {
+            let c = v.command_for_flow(mdot, p, supply, atm, t);
+            assert_eq!((c.spool, c.volts, c.saturated), (0.0, 5.0, true), "{p} Pa");
+        }
         // a NaN demand stays closed (the gate catches the NaN upstream)
         assert_eq!(v.command_for_flow(f64::NAN, 3e5, supply, atm, t).spool, 0.0);
     }
