@@ -19,6 +19,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "pam_firmware.h"
@@ -772,7 +773,10 @@ enum {
 
 static PamArm7 arm_never_initialised;
 static PamArm7Plant arm_plant_never_initialised;
+/* Closed-loop arm ticks, and how many of them ran seed 003's loop
+ * (flatness-based pressure control and the disturbance observer). */
 static int arm_ticks;
+static int arm_seed003_ticks;
 
 /* Joints 3 and 5 are motors, the others muscle pairs. */
 static int arm_is_motor(int k) { return k == 2 || k == 4; }
@@ -824,20 +828,49 @@ typedef struct {
     PamArm7Target target;
     PamArm7Reading reading;
     PamArm7Command cmd;
+    int seed003; /* the loop runs flatness and the observer */
+    int blind;   /* the loop reads the tool's force/torque sensor as 0 */
 } ArmBench;
 
+/* Counts one closed-loop tick of b's loop. */
+static void arm_count(const ArmBench *b) {
+    arm_ticks++;
+    arm_seed003_ticks += b->seed003;
+}
+
 /* Arm at rest at equilibrium at ARM_POSE_DEG (hysteresis unloaded there),
- * the loop built for that pose with feed-forward `ff`, the target the pose
- * at rest. The loop is not preset: a cold start. */
-static int arm_bench_start(ArmBench *b, PamArm7 *a, int32_t ff) {
+ * the target the pose at rest, the plant without wrench; the loop not yet
+ * built. */
+static int arm_bench_plant(ArmBench *b) {
     float q[PAM_ARM7_JOINTS];
     arm_pose(q);
     memset(&b->target, 0, sizeof b->target);
     memcpy(b->target.position_rad, q, sizeof q);
-    int ok = pam_arm7_plant_init(&b->plant) == PAM_OK &&
-             pam_arm7_plant_equilibrium(&b->plant, q, ARM_P0, b->x, b->hold) == PAM_OK &&
-             pam_arm7_init(a, q, ff, ARM_TS) == PAM_OK;
+    b->seed003 = 0;
+    b->blind = 0;
+    return pam_arm7_plant_init(&b->plant) == PAM_OK &&
+           pam_arm7_plant_equilibrium(&b->plant, q, ARM_P0, b->x, b->hold) == PAM_OK;
+}
+
+/* The plant of arm_bench_plant, the loop built for the pose by
+ * pam_arm7_init with feed-forward `ff`. The loop is not preset: a cold
+ * start. */
+static int arm_bench_start(ArmBench *b, PamArm7 *a, int32_t ff) {
+    float q[PAM_ARM7_JOINTS];
+    arm_pose(q);
+    int ok = arm_bench_plant(b) && pam_arm7_init(a, q, ff, ARM_TS) == PAM_OK;
     CHECK(ok, "arm bench start (feed-forward %d)", ff);
+    return ok;
+}
+
+/* The same with the loop of pam_arm7_init_options(*o), cold. */
+static int arm_bench_start_options(ArmBench *b, PamArm7 *a, const PamArm7Options *o) {
+    float q[PAM_ARM7_JOINTS];
+    arm_pose(q);
+    int ok = arm_bench_plant(b) && pam_arm7_init_options(a, q, o) == PAM_OK;
+    b->seed003 = o->pressure == PAM_PRESSURE_FLATNESS && o->observer_gain_per_s > 0.0f;
+    CHECK(ok, "arm bench start (feed-forward %d, pressure %d, K_O %g)", o->feedforward,
+          o->pressure, (double)o->observer_gain_per_s);
     return ok;
 }
 
@@ -847,6 +880,9 @@ static int arm_bench_start(ArmBench *b, PamArm7 *a, int32_t ff) {
 static int32_t arm_bench_tick(ArmBench *b, PamArm7 *a) {
     if (pam_arm7_plant_read(&b->plant, b->x, &b->reading) != PAM_OK) {
         return PAM_ERR_CONFIG;
+    }
+    if (b->blind) {
+        memset(b->reading.wrench, 0, sizeof b->reading.wrench);
     }
     int32_t rc = pam_arm7_step(a, &b->target, &b->reading, &b->cmd);
     if (pam_arm7_plant_step(&b->plant, b->x, &b->cmd, ARM_TS, ARM_SUBSTEPS) != PAM_OK) {
@@ -871,7 +907,7 @@ static int arm_run(ArmBench *b, PamArm7 *a, int ticks, double err_deg[PAM_ARM7_J
         if (!ok) {
             return 0;
         }
-        arm_ticks++;
+        arm_count(b);
         for (int k = 0; k < PAM_ARM7_JOINTS; k++) {
             err_deg[k] = fmax(err_deg[k], arm_error_deg(b, k));
         }
@@ -885,6 +921,24 @@ static double max_of(const double v[PAM_ARM7_JOINTS]) {
         m = fmax(m, v[k]);
     }
     return m;
+}
+
+static int all_nan(const float *v, int n) {
+    for (int i = 0; i < n; i++) {
+        if (!isnan(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int all_finite(const float *v, int n) {
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(v[i])) {
+            return 0;
+        }
+    }
+    return 1;
 }
 
 /* Minimum-jerk position, velocity, acceleration of a `dist` move over
@@ -903,8 +957,9 @@ static void min_jerk(double t, double dur, double dist, double *p, double *v, do
 static void check_arm_abi_and_bad_calls(void) {
     static PamArm7 a;
     static PamArm7Plant plant;
-    float q[PAM_ARM7_JOINTS], hold[PAM_ARM7_JOINTS], tau[PAM_ARM7_JOINTS];
+    float q[PAM_ARM7_JOINTS], hold[PAM_ARM7_JOINTS], tau[PAM_ARM7_JOINTS], f3[3] = {-1, -1, -1};
     float x[PAM_ARM7_STATES];
+    const float push[6] = {1.0f, -2.0f, 3.0f, 0.1f, -0.2f, 0.3f};
     PamArm7Target target;
     PamArm7Reading reading;
     PamArm7Command cmd, untouched;
@@ -947,6 +1002,12 @@ static void check_arm_abi_and_bad_calls(void) {
     CHECK(pam_arm7_reset(NULL) == PAM_ERR_BAD_POINTER, "arm7_reset(NULL)");
     CHECK(pam_arm7_fault(NULL) == PAM_ERR_BAD_POINTER, "arm7_fault(NULL)");
     CHECK(pam_arm7_feedforward(NULL, tau) == PAM_ERR_BAD_POINTER, "arm7_feedforward(NULL)");
+    CHECK(pam_arm7_disturbance(NULL, tau) == PAM_ERR_BAD_POINTER, "arm7_disturbance(NULL)");
+    CHECK(pam_arm7_tool_force(NULL, f3) == PAM_ERR_BAD_POINTER, "arm7_tool_force(NULL)");
+    CHECK(pam_arm7_init_options(&a, NULL, NULL) == PAM_ERR_BAD_POINTER,
+          "arm7_init_options(pose, options NULL)");
+    CHECK(pam_arm7_plant_set_wrench(NULL, push) == PAM_ERR_BAD_POINTER,
+          "arm7_plant_set_wrench(NULL, ...)");
     CHECK(pam_arm7_plant_init(NULL) == PAM_ERR_BAD_POINTER, "arm7_plant_init(NULL)");
     CHECK(pam_arm7_plant_equilibrium(NULL, q, ARM_P0, x, hold) == PAM_ERR_BAD_POINTER,
           "arm7_plant_equilibrium(NULL, ...)");
@@ -968,6 +1029,13 @@ static void check_arm_abi_and_bad_calls(void) {
           "arm7_fault before init");
     CHECK(pam_arm7_feedforward(&arm_never_initialised, tau) == PAM_ERR_NOT_INITIALIZED,
           "arm7_feedforward before init");
+    CHECK(pam_arm7_disturbance(&arm_never_initialised, tau) == PAM_ERR_NOT_INITIALIZED,
+          "arm7_disturbance before init");
+    CHECK(pam_arm7_tool_force(&arm_never_initialised, f3) == PAM_ERR_NOT_INITIALIZED,
+          "arm7_tool_force before init");
+    CHECK(pam_arm7_plant_set_wrench(&arm_plant_never_initialised, push) ==
+              PAM_ERR_NOT_INITIALIZED,
+          "arm7_plant_set_wrench before init");
     CHECK(pam_arm7_plant_equilibrium(&arm_plant_never_initialised, q, ARM_P0, x, hold) ==
               PAM_ERR_NOT_INITIALIZED,
           "arm7_plant_equilibrium before init");
@@ -978,7 +1046,7 @@ static void check_arm_abi_and_bad_calls(void) {
               PAM_ERR_NOT_INITIALIZED,
           "arm7_plant_read before init");
     CHECK(memcmp(&cmd, &untouched, sizeof cmd) == 0 && x[0] == -1.0f && hold[0] == -1.0f &&
-              tau[0] == -1.0f && reading.wrench[0] == 0.0f,
+              tau[0] == -1.0f && f3[0] == -1.0f && reading.wrench[0] == 0.0f,
           "a refused arm call wrote its outputs");
 
     /* Each handle has its own magic word. */
@@ -1043,6 +1111,91 @@ static void check_arm_abi_and_bad_calls(void) {
               PAM_ERR_BAD_POINTER,
           "misaligned arm7_init");
 
+    /* The options: the defaults are seed 003's loop; init_options
+     * refuses what init refuses, and the new options on their own. */
+    PamArm7Options opt, seed003;
+    PamArm7Command some;
+    memset(&seed003, 0x5a, sizeof seed003);
+    CHECK(sizeof(PamArm7Options) == 16 && pam_arm7_options_default(NULL) == PAM_ERR_BAD_POINTER &&
+              pam_arm7_options_default(&seed003) == PAM_OK && seed003.ts_s == ARM_TS &&
+              seed003.feedforward == PAM_FEEDFORWARD_FULL &&
+              seed003.pressure == PAM_PRESSURE_FLATNESS && seed003.observer_gain_per_s == 20.0f,
+          "arm7_options_default: %zu bytes, ts %g, feed-forward %d, pressure %d, K_O %g",
+          sizeof(PamArm7Options), (double)seed003.ts_s, seed003.feedforward, seed003.pressure,
+          (double)seed003.observer_gain_per_s);
+    CHECK(pam_arm7_init_options(NULL, q, &seed003) == PAM_ERR_BAD_POINTER &&
+              pam_arm7_init_options((PamArm7 *)(void *)(buf.raw + 4), q, &seed003) ==
+                  PAM_ERR_BAD_POINTER,
+          "arm7_init_options(out NULL or misaligned)");
+    union {
+        PamArm7Options o;
+        unsigned char raw[sizeof(PamArm7Options) + 4];
+    } obuf;
+    memset(&obuf, 0, sizeof obuf);
+    memcpy(obuf.raw + 1, &seed003, sizeof seed003);
+    const struct {
+        float ts;
+        int32_t ff, pressure;
+        float k_o;
+        const float *pose;
+        int32_t want;
+    } bad_options[] = {
+        {0.0f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS},
+        {-ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS},
+        {NAN, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS},
+        {INFINITY, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 0.0f, q, PAM_ERR_INVALID_TS},
+        {ARM_TS, 3, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_ARG},
+        {ARM_TS, -1, PAM_PRESSURE_PI, 0.0f, q, PAM_ERR_INVALID_ARG},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, 2, 20.0f, q, PAM_ERR_INVALID_ARG},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, -1, 0.0f, q, PAM_ERR_INVALID_ARG},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, -1.0f, q, PAM_ERR_INVALID_ARG},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, NAN, q, PAM_ERR_INVALID_ARG},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, INFINITY, q, PAM_ERR_INVALID_ARG},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, far_pose,
+         PAM_ERR_INVALID_ARG},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, nan_pose,
+         PAM_ERR_INVALID_ARG},
+        /* 10 ms: 2 pi 30 Hz ts = 1.9, beyond the velocity filters' reach */
+        {0.01f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 0.0f, q, PAM_ERR_CONFIG},
+        {0.01f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 20.0f, q, PAM_ERR_CONFIG},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, NULL, PAM_ERR_BAD_POINTER},
+    };
+    for (size_t i = 0; i < sizeof bad_options / sizeof bad_options[0]; i++) {
+        opt = (PamArm7Options){bad_options[i].ts, bad_options[i].ff, bad_options[i].pressure,
+                               bad_options[i].k_o};
+        CHECK(pam_arm7_init_options(&a, q, &seed003) == PAM_OK,
+              "arm7_init_options before a bad one");
+        int32_t rc = pam_arm7_init_options(&a, bad_options[i].pose, &opt);
+        CHECK(rc == bad_options[i].want &&
+                  pam_arm7_step(&a, &target, &reading, &some) == PAM_ERR_NOT_INITIALIZED &&
+                  pam_arm7_fault(&a) == PAM_ERR_NOT_INITIALIZED,
+              "bad arm7_init_options %zu (ts %g, ff %d, pressure %d, K_O %g) = %d, not %d, or "
+              "the handle stayed usable",
+              i, (double)opt.ts_s, opt.feedforward, opt.pressure, (double)opt.observer_gain_per_s,
+              rc, bad_options[i].want);
+    }
+    CHECK(pam_arm7_init_options(&a, q, &seed003) == PAM_OK &&
+              pam_arm7_init_options(&a, q, NULL) == PAM_ERR_BAD_POINTER &&
+              pam_arm7_fault(&a) == PAM_ERR_NOT_INITIALIZED &&
+              pam_arm7_init_options(&a, q, &seed003) == PAM_OK &&
+              pam_arm7_init_options(&a, q, (const PamArm7Options *)(const void *)(obuf.raw + 1)) ==
+                  PAM_ERR_BAD_POINTER &&
+              pam_arm7_fault(&a) == PAM_ERR_NOT_INITIALIZED,
+          "arm7_init_options(options NULL or misaligned)");
+    /* 0 switches the observer off; slow loops without flatness or observer
+     * build as pam_arm7_init builds them. */
+    opt = (PamArm7Options){0.01f, PAM_FEEDFORWARD_GRAVITY, PAM_PRESSURE_PI, 0.0f};
+    CHECK(pam_arm7_init_options(&a, q, &opt) == PAM_OK && pam_arm7_init(&a, q, 0, 0.01f) == PAM_OK,
+          "a 10 ms loop with PI pressure loops and no observer");
+    opt = (PamArm7Options){ARM_TS, PAM_FEEDFORWARD_GRAVITY, PAM_PRESSURE_FLATNESS, 0.0f};
+    CHECK(pam_arm7_init_options(&a, q, &opt) == PAM_OK &&
+              pam_arm7_step(&a, &target, &reading, &some) == PAM_OK &&
+              pam_arm7_disturbance(&a, tau) == PAM_OK && all_nan(tau, 7) &&
+              pam_arm7_tool_force(&a, f3) == PAM_OK && all_nan(f3, 3) &&
+              pam_arm7_feedforward(&a, tau) == PAM_OK && all_finite(tau, 7),
+          "flatness without observer: disturbance %g, tool force %g", (double)tau[0],
+          (double)f3[0]);
+
     /* A refused step does not advance the loop: after one with a NULL
      * output, the next tick equals a fresh loop's first. */
     static PamArm7 fresh;
@@ -1081,6 +1234,25 @@ static void check_arm_abi_and_bad_calls(void) {
     CHECK(pam_arm7_feedforward(&a, tau) == PAM_OK && isnan(tau[0]) && isnan(tau[6]),
           "feed-forward torque %g without feed-forward", (double)tau[0]);
     CHECK(pam_arm7_feedforward(&a, NULL) == PAM_ERR_BAD_POINTER, "arm7_feedforward(out NULL)");
+    CHECK(pam_arm7_disturbance(&a, NULL) == PAM_ERR_BAD_POINTER &&
+              pam_arm7_tool_force(&a, NULL) == PAM_ERR_BAD_POINTER,
+          "arm7_disturbance or arm7_tool_force(out NULL)");
+    CHECK(pam_arm7_disturbance(&a, tau) == PAM_OK && all_nan(tau, 7) &&
+              pam_arm7_tool_force(&a, f3) == PAM_OK && all_nan(f3, 3),
+          "disturbance %g, tool force %g without observer", (double)tau[0], (double)f3[0]);
+
+    /* pam_arm7_init_options with {ts, feed-forward, PAM_PRESSURE_PI, 0} is
+     * pam_arm7_init: the same commands, tick after tick. */
+    static PamArm7 same;
+    opt = (PamArm7Options){ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 0.0f};
+    int same_ok = pam_arm7_init(&a, q, PAM_FEEDFORWARD_FULL, ARM_TS) == PAM_OK &&
+                  pam_arm7_init_options(&same, q, &opt) == PAM_OK;
+    for (int i = 0; same_ok && i < 50; i++) {
+        same_ok = pam_arm7_step(&a, &target, &reading, &cmd) == PAM_OK &&
+                  pam_arm7_step(&same, &target, &reading, &first) == PAM_OK &&
+                  memcmp(&cmd, &first, sizeof cmd) == 0;
+    }
+    CHECK(same_ok, "arm7_init_options(PI, no observer) differs from arm7_init");
 
     /* Preset arguments. */
     for (int k = 0; k < PAM_ARM7_JOINTS; k++) {
@@ -1147,6 +1319,26 @@ static void check_arm_abi_and_bad_calls(void) {
               pam_arm7_plant_read(&plant, x, NULL) == PAM_ERR_BAD_POINTER,
           "arm7_plant_read with a NULL pointer");
 
+    /* The wrench at the tool: the sensor reads what is applied; a NaN or
+     * infinite component changes nothing; zero removes it. */
+    float bad_push[6];
+    memcpy(bad_push, push, sizeof push);
+    bad_push[4] = NAN;
+    int wrench_ok = pam_arm7_plant_set_wrench(&plant, NULL) == PAM_ERR_BAD_POINTER &&
+                    pam_arm7_plant_set_wrench(&plant, push) == PAM_OK &&
+                    pam_arm7_plant_set_wrench(&plant, bad_push) == PAM_ERR_INVALID_ARG &&
+                    pam_arm7_plant_read(&plant, x, &reading) == PAM_OK &&
+                    memcmp(reading.wrench, push, sizeof push) == 0;
+    bad_push[4] = 0.0f;
+    bad_push[1] = -INFINITY;
+    const float none[6] = {0};
+    wrench_ok = wrench_ok && pam_arm7_plant_set_wrench(&plant, bad_push) == PAM_ERR_INVALID_ARG &&
+                pam_arm7_plant_set_wrench(&plant, none) == PAM_OK &&
+                pam_arm7_plant_read(&plant, x, &reading) == PAM_OK &&
+                memcmp(reading.wrench, none, sizeof none) == 0;
+    CHECK(wrench_ok, "arm7_plant_set_wrench: the tool sensor reads %g, %g, ...",
+          (double)reading.wrench[0], (double)reading.wrench[1]);
+
     /* The rest state reads back: the pose, the equilibrium pressures, no
      * wrench; the motors hold their joints with torque, not air. */
     int rest_ok = pam_arm7_plant_read(&plant, x, &reading) == PAM_OK;
@@ -1194,10 +1386,12 @@ static double arm_cold_hold(int32_t ff, double err_deg[PAM_ARM7_JOINTS], ArmBenc
 /* Moves joint 2 by ARM_MOVE_DEG from where the hold left it; returns the
  * largest error of joint 2 from 1.5 s after the start, the largest error
  * of the others during the move and after it settled, into *other and
- * *other_settled. */
-static double arm_move(ArmBench *b, PamArm7 *a, double *other, double *other_settled) {
+ * *other_settled, and joint 2's largest error on the way into *moving
+ * (unless NULL). */
+static double arm_move(ArmBench *b, PamArm7 *a, double *other, double *other_settled,
+                       double *moving) {
     const float q2 = b->target.position_rad[1];
-    double settled = 0.0;
+    double settled = 0.0, on_the_way = 0.0;
     *other = 0.0;
     *other_settled = 0.0;
     for (int i = 0; i < ARM_MOVE_TICKS; i++) {
@@ -1212,18 +1406,86 @@ static double arm_move(ArmBench *b, PamArm7 *a, double *other, double *other_set
         if (!ok) {
             return NAN;
         }
-        arm_ticks++;
+        arm_count(b);
         for (int k = 0; k < PAM_ARM7_JOINTS; k++) {
             double e = arm_error_deg(b, k);
             if (k == 1) {
                 settled = i >= ARM_SETTLED_TICKS ? fmax(settled, e) : settled;
+                on_the_way = fmax(on_the_way, e);
             } else {
                 *other = fmax(*other, e);
                 *other_settled = i >= ARM_SETTLED_TICKS ? fmax(*other_settled, e) : *other_settled;
             }
         }
     }
+    if (moving) {
+        *moving = on_the_way;
+    }
     return settled;
+}
+
+/* The other faults, each from a reset loop, at b's state and target:
+ * every one holds every joint safe. */
+static void arm_bad_inputs(ArmBench *b, PamArm7 *a, const char *what) {
+    PamArm7Reading good;
+    CHECK(pam_arm7_plant_read(&b->plant, b->x, &good) == PAM_OK, "arm7_plant_read");
+    const PamArm7Target target = b->target;
+    const struct {
+        int field; /* 0 angle, 1 wrench, 2 target position, 3 target velocity */
+        int index;
+        float value;
+        int32_t want;
+    } bad_inputs[] = {
+        {0, 3, INFINITY, PAM_FAULT_NONFINITE_MEASUREMENT},
+        {1, 4, NAN, PAM_FAULT_NONFINITE_MEASUREMENT},
+        {0, 0, 1.0e38f, PAM_FAULT_MEASUREMENT_OUT_OF_RANGE},
+        {1, 2, 1.0e6f, PAM_FAULT_MEASUREMENT_OUT_OF_RANGE},
+        {2, 6, NAN, PAM_FAULT_NONFINITE_SETPOINT},
+        {3, 2, INFINITY, PAM_FAULT_NONFINITE_SETPOINT},
+        {2, 4, 1.0e38f, PAM_FAULT_NONFINITE_COMMAND}, /* overflows in degrees */
+    };
+    for (size_t i = 0; i < sizeof bad_inputs / sizeof bad_inputs[0]; i++) {
+        PamArm7Reading r = good;
+        PamArm7Target t = target;
+        int j = bad_inputs[i].index;
+        float v = bad_inputs[i].value;
+        switch (bad_inputs[i].field) {
+        case 0: r.angle_rad[j] = v; break;
+        case 1: r.wrench[j] = v; break;
+        case 2: t.position_rad[j] = v; break;
+        default: t.velocity_rad_s[j] = v; break;
+        }
+        pam_arm7_reset(a);
+        int32_t rc = pam_arm7_step(a, &t, &r, &b->cmd);
+        CHECK(rc == bad_inputs[i].want && arm_command_safe(&b->cmd),
+              "%s, bad arm input %zu: %d (want %d)", what, i, rc, bad_inputs[i].want);
+    }
+}
+
+/* Prints measured figures when PAM_HARNESS_VERBOSE is set (to refresh the
+ * numbers quoted in the comments and the README). */
+static int verbose;
+
+/* What a cold-start hold and joint 2's move gave (deg). */
+typedef struct {
+    double hold;          /* largest error of any joint over the 2 s hold */
+    double moving;        /* joint 2's largest error during its move */
+    double arrived;       /* joint 2's from 1.5 s after the move's start */
+    double other;         /* the other joints' during the move */
+    double other_settled; /* theirs from 1.5 s after the start */
+} ArmTracking;
+
+/* The PI loops' (pam_arm7_init's) figures with gravity and with the full
+ * feed-forward, for seed 003's loop to be compared with. */
+static ArmTracking arm_pi_gravity = {NAN, NAN, NAN, NAN, NAN};
+static ArmTracking arm_pi_full = {NAN, NAN, NAN, NAN, NAN};
+
+static void print_tracking(const char *what, const ArmTracking *t) {
+    if (verbose) {
+        printf("arm %s: hold %.4f, joint 2 moving %.4f, arrived %.4f; others %.4f, settled %.4f "
+               "deg\n",
+               what, t->hold, t->moving, t->arrived, t->other, t->other_settled);
+    }
 }
 
 static void check_arm_closed_loop(void) {
@@ -1263,8 +1525,10 @@ static void check_arm_closed_loop(void) {
     double ff_hold = arm_cold_hold(PAM_FEEDFORWARD_GRAVITY, ff_err, &b, &a);
     CHECK(ff_hold < 0.15, "gravity feed-forward, cold start: %.4f deg off during the 2 s hold",
           ff_hold);
-    double other = NAN, other_settled = NAN;
-    double arrived = arm_move(&b, &a, &other, &other_settled);
+    double other = NAN, other_settled = NAN, moving = NAN;
+    double arrived = arm_move(&b, &a, &other, &other_settled, &moving);
+    arm_pi_gravity = (ArmTracking){ff_hold, moving, arrived, other, other_settled};
+    print_tracking("PI, gravity feed-forward", &arm_pi_gravity);
     CHECK(arrived < 0.1, "joint 2's 10 deg move: %.4f deg off from 1.5 s after its start",
           arrived);
     CHECK(other < 1.5 && other_settled < 0.1,
@@ -1272,9 +1536,11 @@ static void check_arm_closed_loop(void) {
           other_settled);
 
     /* The full inverse dynamics on the same move keeps the others closer. */
-    double full_other = NAN, full_settled = NAN;
+    double full_other = NAN, full_settled = NAN, full_moving = NAN;
     double full_hold = arm_cold_hold(PAM_FEEDFORWARD_FULL, ff_err, &b, &a);
-    double full_arrived = arm_move(&b, &a, &full_other, &full_settled);
+    double full_arrived = arm_move(&b, &a, &full_other, &full_settled, &full_moving);
+    arm_pi_full = (ArmTracking){full_hold, full_moving, full_arrived, full_other, full_settled};
+    print_tracking("PI, full feed-forward", &arm_pi_full);
     CHECK(full_hold < 0.15 && full_arrived < 0.1 && full_other < 0.5 * other,
           "full feed-forward: hold %.4f deg, move %.4f deg off, others %.4f deg (gravity: %.4f)",
           full_hold, full_arrived, full_other, other);
@@ -1316,52 +1582,281 @@ static void check_arm_closed_loop(void) {
     for (int i = 0; i < ARM_FAULT_TICKS; i++) {
         rc = arm_bench_tick(&b, &a);
         held += rc == PAM_FAULT_NONFINITE_MEASUREMENT && arm_command_safe(&b.cmd);
-        arm_ticks++;
+        arm_count(&b);
     }
     CHECK(held == ARM_FAULT_TICKS && pam_arm7_fault(&a) == PAM_FAULT_NONFINITE_MEASUREMENT,
           "fault held on %d of %d finite ticks", held, ARM_FAULT_TICKS);
     CHECK(pam_arm7_reset(&a) == PAM_OK && pam_arm7_fault(&a) == PAM_OK &&
               arm_bench_tick(&b, &a) == PAM_OK && arm_command_ok(&b.cmd),
           "arm7_reset did not clear the fault");
-    arm_ticks++;
+    arm_count(&b);
 
-    /* The other faults, each from a reset loop. */
-    PamArm7Reading good;
-    CHECK(pam_arm7_plant_read(&b.plant, b.x, &good) == PAM_OK, "arm7_plant_read");
-    const PamArm7Target target = b.target;
-    const struct {
-        int field; /* 0 angle, 1 wrench, 2 target position, 3 target velocity */
-        int index;
-        float value;
-        int32_t want;
-    } bad_inputs[] = {
-        {0, 3, INFINITY, PAM_FAULT_NONFINITE_MEASUREMENT},
-        {1, 4, NAN, PAM_FAULT_NONFINITE_MEASUREMENT},
-        {0, 0, 1.0e38f, PAM_FAULT_MEASUREMENT_OUT_OF_RANGE},
-        {1, 2, 1.0e6f, PAM_FAULT_MEASUREMENT_OUT_OF_RANGE},
-        {2, 6, NAN, PAM_FAULT_NONFINITE_SETPOINT},
-        {3, 2, INFINITY, PAM_FAULT_NONFINITE_SETPOINT},
-        {2, 4, 1.0e38f, PAM_FAULT_NONFINITE_COMMAND}, /* overflows in degrees */
-    };
-    for (size_t i = 0; i < sizeof bad_inputs / sizeof bad_inputs[0]; i++) {
-        PamArm7Reading r = good;
-        PamArm7Target t = target;
-        int j = bad_inputs[i].index;
-        float v = bad_inputs[i].value;
-        switch (bad_inputs[i].field) {
-        case 0: r.angle_rad[j] = v; break;
-        case 1: r.wrench[j] = v; break;
-        case 2: t.position_rad[j] = v; break;
-        default: t.velocity_rad_s[j] = v; break;
-        }
-        pam_arm7_reset(&a);
-        rc = pam_arm7_step(&a, &t, &r, &b.cmd);
-        CHECK(rc == bad_inputs[i].want && arm_command_safe(&b.cmd),
-              "bad arm input %zu: %d (want %d)", i, rc, bad_inputs[i].want);
+    arm_bad_inputs(&b, &a, "PI loops");
+}
+
+/* ------------------------------------------------------------------ */
+/* Seed 003's loop (pam_arm7_init_options): flatness-based pressure    */
+/* control, the disturbance observer and the sensorless tool force.     */
+
+/* pam_arm7_options_default's with the feed-forward, pressure control and
+ * observer gain replaced. */
+static PamArm7Options arm_options(int32_t ff, int32_t pressure, float k_o) {
+    PamArm7Options o;
+    memset(&o, 0, sizeof o);
+    CHECK(pam_arm7_options_default(&o) == PAM_OK, "arm7_options_default");
+    o.feedforward = ff;
+    o.pressure = pressure;
+    o.observer_gain_per_s = k_o;
+    return o;
+}
+
+/* A cold start of the loop of *o at ARM_POSE_DEG, held 2 s, then joint
+ * 2's move (as check_arm_closed_loop runs the PI loops); NaN figures on a
+ * failed tick. */
+static ArmTracking arm_track(ArmBench *b, PamArm7 *a, const PamArm7Options *o) {
+    ArmTracking t = {NAN, NAN, NAN, NAN, NAN};
+    double err[PAM_ARM7_JOINTS] = {0};
+    if (!arm_bench_start_options(b, a, o) || !arm_run(b, a, ARM_HOLD_TICKS, err, "hold")) {
+        return t;
     }
+    t.hold = max_of(err);
+    t.arrived = arm_move(b, a, &t.other, &t.other_settled, &t.moving);
+    return t;
+}
+
+/* |f - w[0..3]| (N). */
+static double force_error(const float f[3], const float w[6]) {
+    double e = 0.0;
+    for (int i = 0; i < 3; i++) {
+        e += ((double)f[i] - w[i]) * ((double)f[i] - w[i]);
+    }
+    return sqrt(e);
+}
+
+/* Every report of a: the feed-forward, the disturbance, the tool force. */
+static int arm_reports(const PamArm7 *a, float tau[PAM_ARM7_JOINTS], float d[PAM_ARM7_JOINTS],
+                       float f[3]) {
+    return pam_arm7_feedforward(a, tau) == PAM_OK && pam_arm7_disturbance(a, d) == PAM_OK &&
+           pam_arm7_tool_force(a, f) == PAM_OK;
+}
+
+/* (a) Seed 003's loop against the PI loops on check_arm_closed_loop's
+ * cold start, 2 s hold and joint 2's move, measured (deg):
+ *
+ *                             hold    joint 2 moving  arrived  others  settled
+ *   PI, gravity               0.0738  1.604           0.0306   0.679   0.0166
+ *   PI, full                  0.0738  0.856           0.0695   0.120   0.0088
+ *   flatness+observer, grav.  0.0049  1.275           0.162    1.088   0.323
+ *   flatness+observer, full   0.0049  0.177           0.0480   0.138   0.0201
+ *
+ * Flatness holds the pose 15 times closer (it tracks the pressure
+ * references the PIs lag behind, and the hysteresis the observer takes
+ * back), and with the full feed-forward joint 2 follows its move 4.8 times
+ * closer and arrives closer. The other joints do not gain: with gravity
+ * feed-forward the observer's estimate of the coupling torques lags them
+ * by 1/K_O = 50 ms, so they are pushed about during and after the move
+ * (1.09 deg, 0.32 deg a second later, where the PIs give 0.68 and 0.017);
+ * with the full feed-forward, which models those torques, they stay about
+ * as close as with the PIs (0.138 against 0.120 deg). Asserted: what is
+ * better, with margins (hold under a fifth, joint 2 under 0.9 and 0.3 of
+ * the PIs'), and the rest within about 2x of what is measured. */
+static void check_arm_seed003_tracking(void) {
+    static PamArm7 a;
+    static ArmBench b;
+    const float k_o = 20.0f;
+
+    PamArm7Options og = arm_options(PAM_FEEDFORWARD_GRAVITY, PAM_PRESSURE_FLATNESS, k_o);
+    ArmTracking g = arm_track(&b, &a, &og);
+    print_tracking("flatness + observer, gravity feed-forward", &g);
+    CHECK(g.hold < 0.01 && g.hold < 0.2 * arm_pi_gravity.hold,
+          "seed 003 loop, gravity feed-forward: hold %.4f deg (PI loops %.4f)", g.hold,
+          arm_pi_gravity.hold);
+    CHECK(g.moving < 0.9 * arm_pi_gravity.moving,
+          "seed 003 loop, gravity feed-forward: joint 2 %.4f deg off during its move (PI %.4f)",
+          g.moving, arm_pi_gravity.moving);
+    CHECK(g.arrived < 0.3 && g.other < 2.0 && g.other_settled < 0.6,
+          "seed 003 loop, gravity feed-forward: joint 2 %.4f deg off once arrived, others %.4f "
+          "(%.4f settled)",
+          g.arrived, g.other, g.other_settled);
+
+    if (verbose) {
+        /* Not asserted, for the README: the observer over the PI loops. */
+        PamArm7Options op = arm_options(PAM_FEEDFORWARD_GRAVITY, PAM_PRESSURE_PI, k_o);
+        ArmTracking p = arm_track(&b, &a, &op);
+        print_tracking("PI + observer, gravity feed-forward", &p);
+    }
+
+    PamArm7Options of = arm_options(PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, k_o);
+    ArmTracking f = arm_track(&b, &a, &of);
+    print_tracking("flatness + observer, full feed-forward", &f);
+    float force[3] = {NAN, NAN, NAN};
+    CHECK(pam_arm7_tool_force(&a, force) == PAM_OK && all_finite(force, 3),
+          "seed 003 loop: tool force after the move");
+    if (verbose) {
+        printf("arm tool force after joint 2's move, no force applied: (%.3f, %.3f, %.3f) N\n",
+               (double)force[0], (double)force[1], (double)force[2]);
+    }
+    CHECK(f.hold < 0.01 && f.hold < 0.2 * arm_pi_full.hold,
+          "seed 003 loop: hold %.4f deg (PI loops %.4f)", f.hold, arm_pi_full.hold);
+    CHECK(f.moving < 0.35 && f.moving < 0.3 * arm_pi_full.moving &&
+              f.arrived < arm_pi_full.arrived && f.arrived < 0.1,
+          "seed 003 loop: joint 2 %.4f deg off during its move, %.4f once arrived (PI loops "
+          "%.4f, %.4f)",
+          f.moving, f.arrived, arm_pi_full.moving, arm_pi_full.arrived);
+    CHECK(f.other < 0.3 && f.other < 1.5 * arm_pi_full.other && f.other_settled < 0.05,
+          "seed 003 loop: others %.4f deg off during joint 2's move (PI loops %.4f), %.4f settled",
+          f.other, arm_pi_full.other, f.other_settled);
+}
+
+/* (b) The sensorless tool force: seed 003's loop (the defaults) holds the
+ * pose from a cold start, reading the tool's force/torque sensor as 0
+ * (the estimate is sensorless); 0.5 s in, the plant applies ARM_PUSH at
+ * the tool for 3 s, then removes it. Measured: at rest the estimate is
+ * 0.005 N (the disturbances 0.002 N*m); from 1 s after the push on, the
+ * estimate is at worst 2.9 N off the 12.2 N applied, and its mean over
+ * those 2 s (4.81, -3.99, -10.65) N is 1.35 N off; the arm gives way by
+ * 1.8 deg at most (joint 6, as the push starts); 2 s after the release
+ * it reads 1.2 N. What is off is the muscles' hysteresis, which the
+ * observer takes for a force: with the plant's hysteresis off (host
+ * measurement, same loop) the estimate is within 0.2 N of the push. It
+ * also means that after a move the estimate carries the moved joints'
+ * hysteresis: -10 N along x after joint 2's 10 deg move, with no force
+ * applied; read the tool force relative to a tare taken at rest before
+ * contact. Asserted with margins of about 1.4x to 10x. */
+static const float ARM_PUSH[6] = {6.0f, -4.0f, -10.0f, 0.0f, 0.0f, 0.0f}; /* N, 12.2 N */
+enum { ARM_PUSH_TICKS = 6000, ARM_PUSH_SETTLE_TICKS = 2000, ARM_RELEASE_TICKS = 4000 };
+
+static void check_arm_tool_force(void) {
+    static PamArm7 a;
+    static ArmBench b;
+    float tau[PAM_ARM7_JOINTS], d[PAM_ARM7_JOINTS], f[3];
+    double err[PAM_ARM7_JOINTS] = {0};
+    PamArm7Options o;
+    CHECK(pam_arm7_options_default(&o) == PAM_OK, "arm7_options_default");
+    if (!arm_bench_start_options(&b, &a, &o)) {
+        return;
+    }
+    b.blind = 1;
+    CHECK(arm_reports(&a, tau, d, f) && all_nan(tau, 7) && all_nan(d, 7) && all_nan(f, 3),
+          "seed 003 loop: reports before the first tick: %g, %g, %g", (double)tau[1],
+          (double)d[1], (double)f[0]);
+    if (!arm_run(&b, &a, 1000, err, "tool hold")) {
+        return;
+    }
+    const float none[6] = {0};
+    CHECK(arm_reports(&a, tau, d, f) && all_finite(tau, 7) && all_finite(d, 7) &&
+              all_finite(f, 3),
+          "seed 003 loop: reports not finite while holding");
+    double rest = force_error(f, none);
+    double rest_d = 0.0;
+    for (int k = 0; k < PAM_ARM7_JOINTS; k++) {
+        rest_d = fmax(rest_d, fabs(d[k]));
+    }
+    CHECK(rest < 0.05 && rest_d < 0.01,
+          "seed 003 loop at rest: tool force %.4f N, disturbance %.4f N*m", rest, rest_d);
+
+    CHECK(pam_arm7_plant_set_wrench(&b.plant, ARM_PUSH) == PAM_OK, "arm7_plant_set_wrench");
+    double worst = 0.0, mean[3] = {0}, deflection = 0.0;
+    int n = 0;
+    for (int i = 0; i < ARM_PUSH_TICKS; i++) {
+        double e[PAM_ARM7_JOINTS] = {0};
+        if (!arm_run(&b, &a, 1, e, "push") || !arm_reports(&a, tau, d, f)) {
+            return;
+        }
+        deflection = fmax(deflection, max_of(e));
+        if (i >= ARM_PUSH_SETTLE_TICKS) {
+            worst = fmax(worst, force_error(f, ARM_PUSH));
+            for (int c = 0; c < 3; c++) {
+                mean[c] += f[c];
+            }
+            n++;
+        }
+    }
+    float mean_f[3] = {(float)(mean[0] / n), (float)(mean[1] / n), (float)(mean[2] / n)};
+    double mean_error = force_error(mean_f, ARM_PUSH);
+    CHECK(pam_arm7_plant_set_wrench(&b.plant, none) == PAM_OK, "arm7_plant_set_wrench(0)");
+    if (!arm_run(&b, &a, ARM_RELEASE_TICKS, err, "release") || !arm_reports(&a, tau, d, f)) {
+        return;
+    }
+    double released = force_error(f, none);
+    if (verbose) {
+        printf("arm tool force: at rest %.4f N (disturbance %.4f N*m); pushed by 12.2 N: %.3f N "
+               "off at worst, the mean (%.3f, %.3f, %.3f) N %.3f N off, the arm %.3f deg off; "
+               "released: %.3f N\n",
+               rest, rest_d, worst, (double)mean_f[0], (double)mean_f[1], (double)mean_f[2],
+               mean_error, deflection, released);
+    }
+    CHECK(worst < 4.0 && mean_error < 2.0 && deflection < 3.0 && released < 2.0,
+          "seed 003 loop, tool force pushed: %.3f N off at worst, %.3f N on average, the arm "
+          "%.3f deg off; %.3f N after the release",
+          worst, mean_error, deflection, released);
+}
+
+/* (c) A preset start of seed 003's loop: its first tick commands the
+ * equilibrium's pressures (measured: within 0.03 Pa) and motor torques
+ * (exactly; the observer's nominal motor torques are the preset's
+ * hold). Then the safety gate, as for the PI loops'; and the reports while
+ * faulted and after reset. */
+static void check_arm_seed003_faults(void) {
+    static PamArm7 a;
+    static ArmBench b;
+    float tau[PAM_ARM7_JOINTS], d[PAM_ARM7_JOINTS], f[3];
+    double err[PAM_ARM7_JOINTS] = {0};
+    PamArm7Options o;
+    CHECK(pam_arm7_options_default(&o) == PAM_OK, "arm7_options_default");
+    int preset_ok = arm_bench_start_options(&b, &a, &o) &&
+                    pam_arm7_plant_read(&b.plant, b.x, &b.reading) == PAM_OK &&
+                    pam_arm7_preset(&a, &b.target, &b.reading, b.hold) == PAM_OK &&
+                    pam_arm7_step(&a, &b.target, &b.reading, &b.cmd) == PAM_OK;
+    double worst_pa = 0.0, worst_nm = 0.0;
+    for (int k = 0; k < PAM_ARM7_JOINTS; k++) {
+        if (arm_is_motor(k)) {
+            worst_nm = fmax(worst_nm, fabs(b.cmd.motor_torque_nm[k] - b.hold[k]));
+        } else {
+            worst_pa = fmax(worst_pa, fabs(b.cmd.pressure_ref_up_pa[k] - (ARM_P0 - b.hold[k])));
+            worst_pa = fmax(worst_pa, fabs(b.cmd.pressure_ref_down_pa[k] - (ARM_P0 + b.hold[k])));
+        }
+    }
+    if (verbose) {
+        printf("arm seed 003 loop, preset: first references %.3g Pa, motor torques %.3g N*m off\n",
+               worst_pa, worst_nm);
+    }
+    CHECK(preset_ok && worst_pa < 1.0 && worst_nm < 1e-4,
+          "seed 003 loop, preset: references %.3g Pa, motor torques %.3g N*m off the equilibrium",
+          worst_pa, worst_nm);
+
+    if (!arm_bench_start_options(&b, &a, &o) || !arm_run(&b, &a, 200, err, "before the fault")) {
+        return;
+    }
+    CHECK(pam_arm7_plant_read(&b.plant, b.x, &b.reading) == PAM_OK, "arm7_plant_read");
+    b.reading.pressure_up_pa[5] = NAN;
+    int32_t rc = pam_arm7_step(&a, &b.target, &b.reading, &b.cmd);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && arm_command_safe(&b.cmd),
+          "seed 003 loop, NaN pressure of joint 6: %d, not every joint safe", rc);
+    CHECK(arm_reports(&a, tau, d, f) && all_nan(tau, 7) && all_nan(d, 7) && all_nan(f, 3),
+          "seed 003 loop: reports while faulted: %g, %g, %g", (double)tau[1], (double)d[1],
+          (double)f[0]);
+    int held = 0;
+    for (int i = 0; i < ARM_FAULT_TICKS; i++) {
+        rc = arm_bench_tick(&b, &a);
+        held += rc == PAM_FAULT_NONFINITE_MEASUREMENT && arm_command_safe(&b.cmd);
+        arm_count(&b);
+    }
+    CHECK(held == ARM_FAULT_TICKS && pam_arm7_fault(&a) == PAM_FAULT_NONFINITE_MEASUREMENT,
+          "seed 003 loop: fault held on %d of %d finite ticks", held, ARM_FAULT_TICKS);
+    CHECK(pam_arm7_reset(&a) == PAM_OK && pam_arm7_fault(&a) == PAM_OK &&
+              arm_reports(&a, tau, d, f) && all_nan(tau, 7) && all_nan(d, 7) && all_nan(f, 3),
+          "seed 003 loop: reset did not clear the fault or the reports");
+    CHECK(arm_bench_tick(&b, &a) == PAM_OK && arm_command_ok(&b.cmd) &&
+              arm_reports(&a, tau, d, f) && all_finite(tau, 7) && all_finite(d, 7) &&
+              all_finite(f, 3),
+          "seed 003 loop: no finite tick after reset");
+    arm_count(&b);
+    arm_bad_inputs(&b, &a, "seed 003 loop");
 }
 
 int main(void) {
+    verbose = getenv("PAM_HARNESS_VERBOSE") != NULL;
     check_abi();
     check_bad_calls();
     check_first_tick();
@@ -1373,10 +1868,14 @@ int main(void) {
     check_constant_force();
     check_arm_abi_and_bad_calls();
     check_arm_closed_loop();
+    check_arm_seed003_tracking();
+    check_arm_tool_force();
+    check_arm_seed003_faults();
     FILE *out = failed ? stderr : stdout;
     fprintf(out,
-            "firmware harness: %d ticks (cascade %d, hybrid %d, arm %d), %d passed, %d failed\n",
+            "firmware harness: %d ticks (cascade %d, hybrid %d, arm %d, of which seed 003's "
+            "loop %d), %d passed, %d failed\n",
             cascade_ticks + hybrid_ticks + arm_ticks, cascade_ticks, hybrid_ticks, arm_ticks,
-            passed, failed);
+            arm_seed003_ticks, passed, failed);
     return failed ? 1 : 0;
 }

@@ -289,13 +289,20 @@ size_t pam_rig_align(void);
 #define PAM_ARM7_SIZE 16384
 #define PAM_ARM7_ALIGN 8
 
-/* pam_arm7_init's feed-forward: the model torque the loop adds, from its
- * own chain model on the reference. A muscle joint turns it into the dP
- * that gives it at the measured angle (seed 003's affine torque model); a
- * motor adds it to its command. */
+/* The feed-forward (pam_arm7_init, PamArm7Options.feedforward): the model
+ * torque the loop adds, from its own chain model on the reference. A
+ * muscle joint turns it into the dP that gives it at the measured angle
+ * (seed 003's affine torque model); a motor adds it to its command. */
 #define PAM_FEEDFORWARD_NONE 0    /* the joint laws alone */
 #define PAM_FEEDFORWARD_GRAVITY 1 /* g(q_d) */
-#define PAM_FEEDFORWARD_FULL 2    /* M(q_d) q_d'' + C(q_d, q_d') q_d' + g(q_d) */
+#define PAM_FEEDFORWARD_FULL 2    /* M(q_d) q_d'' + C(q_d, q_d') q_d' + g(q_d) + d q_d' */
+
+/* The muscle joints' pressure control (PamArm7Options.pressure). */
+#define PAM_PRESSURE_PI 0       /* seed 000's two PI loops (pam_arm7_init's) */
+#define PAM_PRESSURE_FLATNESS 1 /* seed 003's flatness-based control: the flat
+                                 * chamber model inverted on the reference, a
+                                 * 60/s P term on the error, the joint velocity
+                                 * from a 30 Hz filter of the encoder */
 
 /*
  * Storage for one arm loop, allocated by the caller; opaque. Zero-filled
@@ -318,8 +325,8 @@ typedef struct PamArm7Reading {
     float pressure_up_pa[PAM_ARM7_JOINTS];   /* gauge; 0 on the motor joints */
     float pressure_down_pa[PAM_ARM7_JOINTS]; /* gauge; 0 on the motor joints */
     /* The tool's force/torque sensor, Fx Fy Fz (N) Mx My Mz (N*m), base
-     * frame. The decentralised cascade does not use it; the safety gate
-     * checks it (finite, |component| <= 1e5). */
+     * frame. The loop does not use it (its tool force is sensorless); the
+     * safety gate checks it (finite, |component| <= 1e5). */
     float wrench[6];
 } PamArm7Reading;
 
@@ -332,13 +339,53 @@ typedef struct PamArm7Command {
     float pressure_ref_down_pa[PAM_ARM7_JOINTS]; /* gauge; 0 on the motor joints */
 } PamArm7Command;
 
+/* How pam_arm7_init_options builds the loop. 16 bytes. */
+typedef struct PamArm7Options {
+    /* Sample time (s), finite and > 0; seed 003's 0.0005. With flatness or
+     * the observer at most about 5.3 ms (their 30 Hz velocity filters). */
+    float ts_s;
+    int32_t feedforward; /* PAM_FEEDFORWARD_* */
+    int32_t pressure;    /* PAM_PRESSURE_* */
+    /* The disturbance observer's bandwidth K_O on every joint (1/s), finite
+     * and >= 0; 0: no observer (no disturbance torques, no tool force). */
+    float observer_gain_per_s;
+} PamArm7Options;
+
+/*
+ * Seed 003's loop into *out: ts_s 0.0005, PAM_FEEDFORWARD_FULL,
+ * PAM_PRESSURE_FLATNESS, observer_gain_per_s 20 (SEED003_OBSERVER_GAIN).
+ * PAM_OK or PAM_ERR_BAD_POINTER (nothing written).
+ */
+int32_t pam_arm7_options_default(PamArm7Options *out);
+
+/*
+ * Builds the seed 003 arm's joint loop as *options says into *out: the
+ * gains scaled to each joint at pose_rad as by pam_arm7_init, the
+ * feed-forward, the muscle joints' pressure control and, for
+ * observer_gain_per_s > 0, the disturbance torque observer
+ *   Q_dis,i = K_O integral([M q'' + h + d q' - Q]_i - Q_dis,i) dt
+ * (velocities and accelerations from a 30 Hz filter of each encoder; the
+ * loop adds tau_ff - Q_dis) with the sensorless tool force at the flange
+ * centre (0.07 m out on link 7). The previous contents of *out do not
+ * matter.
+ * Returns PAM_OK; PAM_ERR_BAD_POINTER (out, pose_rad or options
+ * NULL/misaligned); PAM_ERR_INVALID_TS; PAM_ERR_INVALID_ARG for an unknown
+ * feed-forward or pressure flag, an observer gain NaN, infinite or < 0, or
+ * a pose as for pam_arm7_init; PAM_ERR_CONFIG (e.g. a sample time too long
+ * for the velocity filters). On failure *out is marked not initialised.
+ */
+int32_t pam_arm7_init_options(PamArm7 *out, const float pose_rad[PAM_ARM7_JOINTS],
+                              const PamArm7Options *options);
+
 /*
  * Builds seed003_control::<f32>(&pose) with sample time ts_s in place of
  * its 0.5 ms (pass 0.0005f for seed 003's) and feed-forward `feedforward`
  * (PAM_FEEDFORWARD_*) into *out: the seed 003 arm's decentralised cascade,
  * the seed 000 gains scaled to each joint at pose_rad (its inertia and its
- * muscle pair's torque per bar there), times 0.5. The previous contents of
- * *out do not matter.
+ * muscle pair's torque per bar there), times 0.5, with seed 000's PI
+ * pressure loops and no observer: pam_arm7_init_options with
+ * {ts_s, feedforward, PAM_PRESSURE_PI, 0}. The previous contents of *out
+ * do not matter.
  * Returns PAM_OK; PAM_ERR_BAD_POINTER (out or pose_rad NULL/misaligned);
  * PAM_ERR_INVALID_TS; PAM_ERR_INVALID_ARG for an unknown feed-forward flag
  * or a pose angle that is not finite or outside its joint's travel (muscle
@@ -384,10 +431,31 @@ int32_t pam_arm7_fault(const PamArm7 *a);
 
 /*
  * The feed-forward torques (N*m, +q) of the last tick into torque_nm[7]:
- * all NaN without feed-forward, before the first tick and while a fault is
- * latched (pam_arm7_reset does not clear them). PAM_OK or a negative code.
+ * all NaN without feed-forward, before the first tick, after
+ * pam_arm7_reset and while a fault is latched. PAM_OK or a negative code
+ * (nothing written).
  */
 int32_t pam_arm7_feedforward(const PamArm7 *a, float torque_nm[PAM_ARM7_JOINTS]);
+
+/*
+ * The disturbance observer's estimate Q_dis (N*m, +q) after the last tick
+ * into torque_nm[7]: what each joint needed beyond its actuator's nominal
+ * torque (a muscle pair's affine model at the measured angle and
+ * pressures, a motor's last command). All NaN without observer, before the
+ * first tick, after pam_arm7_reset and while a fault is latched. PAM_OK or
+ * a negative code (nothing written).
+ */
+int32_t pam_arm7_disturbance(const PamArm7 *a, float torque_nm[PAM_ARM7_JOINTS]);
+
+/*
+ * The sensorless force (N, base frame, Fx Fy Fz) acting on the tool (the
+ * flange centre) after the last tick, into force_n[3]: the force whose
+ * J^T f best explains Q_dis (damped least squares). The muscles'
+ * hysteresis, which the model lacks, puts it off by a few N; the
+ * force/torque sensor's reading plays no part. NaN as for
+ * pam_arm7_disturbance. PAM_OK or a negative code (nothing written).
+ */
+int32_t pam_arm7_tool_force(const PamArm7 *a, float force_n[3]);
 
 /* sizeof / _Alignof PamArm7 as the library sees them. */
 size_t pam_arm7_size(void);
@@ -433,6 +501,16 @@ int32_t pam_arm7_plant_equilibrium(PamArm7Plant *plant, const float pose_rad[PAM
                                    float hold[PAM_ARM7_JOINTS]);
 
 /*
+ * Applies wrench[6] (Fx Fy Fz in N, Mx My Mz in N*m, base frame) to the
+ * arm at its tool (the force/torque sensor site, the flange centre) from
+ * the next pam_arm7_plant_step on; all zeros removes it, pam_arm7_plant_init
+ * too. pam_arm7_plant_read reports it as the sensor's reading and
+ * pam_arm7_plant_equilibrium holds the arm against it.
+ * PAM_ERR_INVALID_ARG (nothing changed) for a NaN or infinite component.
+ */
+int32_t pam_arm7_plant_set_wrench(PamArm7Plant *plant, const float wrench[6]);
+
+/*
  * Advances state by dt_s in `substeps` RK4 steps with *command held,
  * committing the hysteresis after each (seed 003's 0.5 ms tick: 5 steps of
  * 0.1 ms). The plant obeys the muscle joints' valve voltages and the motor
@@ -444,7 +522,8 @@ int32_t pam_arm7_plant_step(PamArm7Plant *plant, float state[PAM_ARM7_STATES],
                             const PamArm7Command *command, float dt_s, uint32_t substeps);
 
 /* The sensor readings in state into *out: noise-free, unquantised, gauge
- * pressures (0 on the motors), the tool wrench 0. PAM_OK or a negative code. */
+ * pressures (0 on the motors), the tool wrench the applied one (0 unless
+ * pam_arm7_plant_set_wrench set one). PAM_OK or a negative code. */
 int32_t pam_arm7_plant_read(const PamArm7Plant *plant, const float state[PAM_ARM7_STATES],
                             PamArm7Reading *out);
 

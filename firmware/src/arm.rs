@@ -1,13 +1,17 @@
 //! The seed 003 7-axis arm's decentralised cascade (Kastner et al.,
 //! *Modeling and control of a seven axes hybrid electric/pneumatic robot
-//! arm*) behind `pam_arm7_*`: `seed003_control::<f32>(&pose)` with a
-//! feed-forward chosen at init (none, gravity `g(q_d)`, or the full inverse
-//! dynamics), built by pam-core into a `JointSpaceLoop<f32, 7>` behind its
-//! safety gate. Joints 1, 2, 4, 6 and 7 are muscle pairs, each running the
-//! seed 000 cascade (position PID in degrees, co-contraction, two pressure
-//! PIs to the valves) with its gains scaled to the joint at `pose`; joints
-//! 3 and 5 are motors commanded in N m. The loop is stored inline in
-//! [`PamArm7`], which the C caller allocates.
+//! arm*) behind `pam_arm7_*`: `seed003_control::<f32>(&pose)` with the
+//! blocks chosen at init ([`PamArm7Options`]): a feed-forward (none,
+//! gravity `g(q_d)`, or the full inverse dynamics with the modelled
+//! friction), the muscle joints' pressure control (seed 000's PI loops or
+//! seed 003's flatness-based control) and the disturbance torque observer
+//! with the sensorless tool force, built by pam-core into a
+//! `JointSpaceLoop<f32, 7>` behind its safety gate. Joints 1, 2, 4, 6 and 7
+//! are muscle pairs, each running the seed 000 position PID in degrees
+//! with its gains scaled to the joint at `pose`, co-contraction and its
+//! pressure control to the valves; joints 3 and 5 are motors commanded in
+//! N m. The loop is stored inline in [`PamArm7`], which the C caller
+//! allocates.
 //!
 //! The signals cross the ABI as the `#[repr(C)]` structs [`PamArm7Target`],
 //! [`PamArm7Reading`] and [`PamArm7Command`], one array of seven per
@@ -15,12 +19,18 @@
 
 use core::mem::{align_of, size_of};
 
-use nalgebra::SVector;
-use pam_core::control::joint::{FeedForward, JointSpaceConfig, JointSpaceLoop, ScalingReference};
-use pam_core::pipeline::{
-    ArmCommand, ArmMeasurements, Loop, Measurements, Readings, Wrench, MAX_FORCE_SENSORS,
+use nalgebra::{SVector, Vector3};
+use pam_core::control::joint::{
+    FeedForward, JointSpaceConfig, JointSpaceLoop, ScalingReference, ToolPoint,
 };
-use pam_core::presets::seed003::{seed003_arm, SEED003_GAIN_FACTOR, SEED003_JOINTS};
+use pam_core::control::pressure::FlatnessConfig;
+use pam_core::pipeline::{
+    ArmCommand, ArmMeasurements, ArmReport, Loop, Measurements, Readings, Wrench, MAX_FORCE_SENSORS,
+};
+use pam_core::presets::seed003::{
+    seed003_arm, seed003_flatness, seed003_observer, SEED003_GAIN_FACTOR, SEED003_JOINTS,
+    SEED003_OBSERVER_GAIN, SEED003_SAMPLE_TIME, SEED003_TOOL,
+};
 use pam_core::sim::setpoint::JointTarget;
 use pam_core::Real;
 
@@ -36,13 +46,25 @@ pub const PAM_ARM7_SIZE: usize = 16384;
 /// `_Alignof(PamArm7)` as the C header spells it (`PAM_ARM7_ALIGN`).
 pub const PAM_ARM7_ALIGN: usize = 8;
 
-/// [`pam_arm7_init`]: no feed-forward, the joint laws alone.
+/// [`pam_arm7_init`], [`PamArm7Options::feedforward`]: no feed-forward,
+/// the joint laws alone.
 pub const PAM_FEEDFORWARD_NONE: i32 = 0;
-/// [`pam_arm7_init`]: gravity on the reference, `g(q_d)`.
+/// [`pam_arm7_init`], [`PamArm7Options::feedforward`]: gravity on the
+/// reference, `g(q_d)`.
 pub const PAM_FEEDFORWARD_GRAVITY: i32 = 1;
-/// [`pam_arm7_init`]: the full inverse dynamics on the reference,
-/// `M(q_d) q_d'' + C(q_d, q_d') q_d' + g(q_d)`.
+/// [`pam_arm7_init`], [`PamArm7Options::feedforward`]: the full inverse
+/// dynamics on the reference with the modelled viscous friction,
+/// `M(q_d) q_d'' + C(q_d, q_d') q_d' + g(q_d) + d q_d'`.
 pub const PAM_FEEDFORWARD_FULL: i32 = 2;
+
+/// [`PamArm7Options::pressure`]: seed 000's two PI pressure loops per
+/// muscle joint (what [`pam_arm7_init`] builds).
+pub const PAM_PRESSURE_PI: i32 = 0;
+/// [`PamArm7Options::pressure`]: seed 003's flatness-based pressure
+/// control per muscle joint (`seed003_flatness()`: a 60/s P term on the
+/// pressure error, the joint velocity from a 30 Hz state-variable filter of
+/// the encoder).
+pub const PAM_PRESSURE_FLATNESS: i32 = 1;
 
 /// Bytes reserved for the loop: the size minus the two header words.
 const STORAGE_BYTES: usize = PAM_ARM7_SIZE - 8;
@@ -66,6 +88,9 @@ const _: () = assert!(size_of::<PamArm7Command>() == 5 * PAM_ARM7_JOINTS * 4);
 const _: () = assert!(align_of::<PamArm7Target>() == 4);
 const _: () = assert!(align_of::<PamArm7Reading>() == 4);
 const _: () = assert!(align_of::<PamArm7Command>() == 4);
+// The options: four 4-byte fields, no padding.
+const _: () = assert!(size_of::<PamArm7Options>() == 16);
+const _: () = assert!(align_of::<PamArm7Options>() == 4);
 
 /// Storage for one arm loop, allocated by the caller; opaque to C.
 /// Zero-filled storage reads as not initialised.
@@ -133,8 +158,9 @@ pub struct PamArm7Reading {
     /// motor joints.
     pub pressure_down_pa: [f32; PAM_ARM7_JOINTS],
     /// The tool's force/torque sensor `[Fx, Fy, Fz, Mx, My, Mz]` (N, N m,
-    /// base frame). The decentralised cascade does not use it; the safety
-    /// gate checks it (finite, every component within 1e5).
+    /// base frame). The loop does not use it (its tool force is
+    /// sensorless); the safety gate checks it (finite, every component
+    /// within 1e5).
     pub wrench: [f32; 6],
 }
 
@@ -155,6 +181,50 @@ pub struct PamArm7Command {
     /// Gauge pressure references of the `+q` muscles (Pa); 0 on the motor
     /// joints.
     pub pressure_ref_down_pa: [f32; PAM_ARM7_JOINTS],
+}
+
+/// How [`pam_arm7_init_options`] builds the loop;
+/// [`pam_arm7_options_default`] fills in seed 003's.
+#[repr(C)]
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct PamArm7Options {
+    /// Sample time (s), finite and positive; seed 003's is 0.0005. With
+    /// flatness or the observer it must leave their 30 Hz state-variable
+    /// filters stable and fair (`2 pi 30 Hz ts <= 1`, `ts` up to about
+    /// 5.3 ms).
+    pub ts_s: f32,
+    /// `PAM_FEEDFORWARD_NONE`, `_GRAVITY` or `_FULL`.
+    pub feedforward: i32,
+    /// `PAM_PRESSURE_PI` or `PAM_PRESSURE_FLATNESS`.
+    pub pressure: i32,
+    /// The disturbance observer's bandwidth `K_O` on every joint (1/s),
+    /// finite and not negative; 0 builds the loop without observer (no
+    /// disturbance torques, no tool force).
+    pub observer_gain_per_s: f32,
+}
+
+impl PamArm7Options {
+    /// Seed 003's loop: 0.5 ms, the full feed-forward, flatness-based
+    /// pressure control, the observer at `SEED003_OBSERVER_GAIN` (20/s).
+    fn seed003() -> Self {
+        PamArm7Options {
+            ts_s: SEED003_SAMPLE_TIME as f32,
+            feedforward: PAM_FEEDFORWARD_FULL,
+            pressure: PAM_PRESSURE_FLATNESS,
+            observer_gain_per_s: SEED003_OBSERVER_GAIN as f32,
+        }
+    }
+
+    /// What [`pam_arm7_init`] builds: the decentralised cascade with
+    /// feed-forward `feedforward`, the PI pressure loops, no observer.
+    fn cascade(feedforward: i32, ts_s: f32) -> Self {
+        PamArm7Options {
+            ts_s,
+            feedforward,
+            pressure: PAM_PRESSURE_PI,
+            observer_gain_per_s: 0.0,
+        }
+    }
 }
 
 impl From<&PamArm7Target> for JointTarget<f32, PAM_ARM7_JOINTS> {
@@ -230,18 +300,49 @@ fn feedforward(flag: i32) -> Option<FeedForward> {
     }
 }
 
+/// The flatness configuration of a `PAM_PRESSURE_*` flag at `ts`: `None`
+/// for the PI loops, `seed003_flatness()` with `ts` in place of its 0.5 ms
+/// for flatness; the outer `None` for an unknown flag.
+fn flatness(flag: i32, ts: f32) -> Option<Option<FlatnessConfig<f32>>> {
+    match flag {
+        PAM_PRESSURE_PI => Some(None),
+        PAM_PRESSURE_FLATNESS => Some(Some(FlatnessConfig {
+            ts,
+            ..seed003_flatness::<f32>()
+        })),
+        _ => None,
+    }
+}
+
 /// The configured loop, or the code to return.
 ///
 /// `seed003_control(&pose)` fixes the sample time at
 /// `SEED003_SAMPLE_TIME`; this is its construction with `ts` in its place:
 /// the seed 003 arm, the seed 000 gains scaled to each joint at `pose`
 /// (`JointSpaceConfig::scaled` with `ScalingReference::seed000()`), times
-/// `SEED003_GAIN_FACTOR`. At `ts = 0.5 ms` it is `seed003_control(&pose)`.
-fn build(pose: &[f32; PAM_ARM7_JOINTS], flag: i32, ts: f32) -> Result<Arm7Loop, i32> {
+/// `SEED003_GAIN_FACTOR`; then the options' feed-forward, pressure control
+/// (`seed003_flatness()` at `ts`) and observer (`seed003_observer()` at
+/// `ts` with `K_O` on every joint), and the tool point `SEED003_TOOL` on
+/// link 7. At `ts = 0.5 ms` and `K_O = SEED003_OBSERVER_GAIN` it is
+/// `seed003_control(&pose)` with the presets' blocks.
+fn build(pose: &[f32; PAM_ARM7_JOINTS], options: &PamArm7Options) -> Result<Arm7Loop, i32> {
+    let ts = options.ts_s;
     if !(ts.is_finite() && ts > 0.0) {
         return Err(PAM_ERR_INVALID_TS);
     }
-    let ff = feedforward(flag).ok_or(PAM_ERR_INVALID_ARG)?;
+    let ff = feedforward(options.feedforward).ok_or(PAM_ERR_INVALID_ARG)?;
+    let flat = flatness(options.pressure, ts).ok_or(PAM_ERR_INVALID_ARG)?;
+    let k_o = options.observer_gain_per_s;
+    // NaN fails the comparison.
+    if !(k_o.is_finite() && k_o >= 0.0) {
+        return Err(PAM_ERR_INVALID_ARG);
+    }
+    let observer = (k_o > 0.0).then(|| {
+        let mut o = seed003_observer::<f32, PAM_ARM7_JOINTS>();
+        o.gains = SVector::from_element(k_o);
+        o.differentiator.ts = ts;
+        o
+    });
     let arm = seed003_arm::<f32>().map_err(|_| PAM_ERR_CONFIG)?;
     // Finite and inside each joint's travel (the muscles' force fit and the
     // gain scaling hold there); NaN fails both comparisons.
@@ -253,6 +354,10 @@ fn build(pose: &[f32; PAM_ARM7_JOINTS], flag: i32, ts: f32) -> Result<Arm7Loop, 
     if !inside {
         return Err(PAM_ERR_INVALID_ARG);
     }
+    let tool = ToolPoint {
+        link: SEED003_JOINTS - 1,
+        point: Vector3::from(SEED003_TOOL).map(f32::lit),
+    };
     let config = || -> Result<Arm7Loop, pam_core::Error> {
         JointSpaceConfig::scaled(
             &arm,
@@ -262,16 +367,63 @@ fn build(pose: &[f32; PAM_ARM7_JOINTS], flag: i32, ts: f32) -> Result<Arm7Loop, 
             f32::lit(SEED003_GAIN_FACTOR),
         )?
         .with_feedforward(ff)
+        .with_flatness(flat)
+        .with_observer(observer)
+        .with_tool(Some(tool))
         .build()
     };
     config().map_err(|_| PAM_ERR_CONFIG)
 }
 
+/// Builds the loop of `options` for `pose` (see [`build`]) into `*out`.
+///
+/// # Safety
+/// `out` as for [`pam_arm7_init`]; `pose_rad` must be null or point to
+/// seven readable floats.
+unsafe fn init(
+    out: *mut PamArm7,
+    pose_rad: *const [f32; PAM_ARM7_JOINTS],
+    options: Result<PamArm7Options, i32>,
+) -> i32 {
+    let built = match options {
+        Ok(options) if usable(pose_rad) => {
+            // SAFETY: non-null, aligned, seven readable floats by the
+            // contract.
+            build(unsafe { &pose_rad.read() }, &options)
+        }
+        Ok(_) => Err(PAM_ERR_BAD_POINTER),
+        Err(code) => Err(code),
+    };
+    match built {
+        Ok(control) => {
+            // SAFETY: the caller checked `out` non-null and aligned; by the
+            // contract it points to writable memory of the right size.
+            // `write` neither reads nor drops the old contents. Magic and
+            // loop are stored in one write.
+            unsafe {
+                out.write(PamArm7 {
+                    magic: MAGIC_INIT,
+                    _reserved: 0,
+                    storage: Storage { control },
+                });
+            }
+            PAM_OK
+        }
+        Err(code) => {
+            // SAFETY: as above.
+            unsafe { invalidate(out) };
+            code
+        }
+    }
+}
+
 /// Builds the seed 003 arm's decentralised cascade, its gains scaled to
 /// each joint at `pose_rad` (seven angles, rad), with the feed-forward
 /// `feedforward` ([`PAM_FEEDFORWARD_NONE`], [`PAM_FEEDFORWARD_GRAVITY`] or
-/// [`PAM_FEEDFORWARD_FULL`]) and sample time `ts_s` (s; seed 003 runs at
-/// 0.0005), into `*out`.
+/// [`PAM_FEEDFORWARD_FULL`]), seed 000's PI pressure loops and no observer,
+/// at sample time `ts_s` (s; seed 003 runs at 0.0005), into `*out`:
+/// [`pam_arm7_init_options`] with `{ts_s, feedforward, PAM_PRESSURE_PI,
+/// 0}`.
 ///
 /// Returns [`PAM_OK`]; [`PAM_ERR_BAD_POINTER`] for a null or misaligned
 /// `out` or `pose_rad`; [`PAM_ERR_INVALID_TS`] unless `ts_s` is finite and
@@ -296,33 +448,64 @@ pub unsafe extern "C" fn pam_arm7_init(
     if !usable(out) {
         return PAM_ERR_BAD_POINTER;
     }
-    let built = if usable(pose_rad) {
-        // SAFETY: non-null, aligned, seven readable floats by the contract.
-        build(unsafe { &pose_rad.read() }, feedforward, ts_s)
+    let options = PamArm7Options::cascade(feedforward, ts_s);
+    // SAFETY: `out` is usable; the rest is forwarded from the contract.
+    unsafe { init(out, pose_rad, Ok(options)) }
+}
+
+/// Builds the seed 003 arm's joint loop as `*options` says, its gains
+/// scaled to each joint at `pose_rad` (seven angles, rad), into `*out`:
+/// the feed-forward, the muscle joints' pressure control (PI loops or
+/// flatness) and the disturbance observer with the sensorless tool force
+/// at `SEED003_TOOL` (the flange centre, 0.07 m out on link 7).
+/// [`pam_arm7_options_default`] fills in seed 003's loop.
+///
+/// Returns [`PAM_OK`]; [`PAM_ERR_BAD_POINTER`] for a null or misaligned
+/// `out`, `pose_rad` or `options`; [`PAM_ERR_INVALID_TS`] unless `ts_s` is
+/// finite and positive; [`PAM_ERR_INVALID_ARG`] for an unknown feed-forward
+/// or pressure flag, an observer gain that is NaN, infinite or negative, or
+/// a pose angle as for [`pam_arm7_init`]; [`PAM_ERR_CONFIG`] if pam-core
+/// refuses the configuration (a sample time too long for the flatness
+/// controllers' or the observer's velocity filters). On failure `*out` is
+/// marked not initialised (if `out` is usable).
+///
+/// # Safety
+/// `out` and `pose_rad` as for [`pam_arm7_init`]; `options` must be null
+/// or point to a readable `PamArm7Options`.
+#[no_mangle]
+pub unsafe extern "C" fn pam_arm7_init_options(
+    out: *mut PamArm7,
+    pose_rad: *const [f32; PAM_ARM7_JOINTS],
+    options: *const PamArm7Options,
+) -> i32 {
+    if !usable(out) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    let options = if usable(options) {
+        // SAFETY: non-null, aligned, readable by the contract; a copy.
+        Ok(unsafe { options.read() })
     } else {
         Err(PAM_ERR_BAD_POINTER)
     };
-    match built {
-        Ok(control) => {
-            // SAFETY: `out` is non-null and aligned, and by the contract
-            // points to writable memory of the right size. `write` neither
-            // reads nor drops the old contents. Magic and loop are stored
-            // in one write.
-            unsafe {
-                out.write(PamArm7 {
-                    magic: MAGIC_INIT,
-                    _reserved: 0,
-                    storage: Storage { control },
-                });
-            }
-            PAM_OK
-        }
-        Err(code) => {
-            // SAFETY: as above.
-            unsafe { invalidate(out) };
-            code
-        }
+    // SAFETY: `out` is usable; the rest is forwarded from the contract.
+    unsafe { init(out, pose_rad, options) }
+}
+
+/// Seed 003's loop into `*out`: `ts_s` 0.0005, [`PAM_FEEDFORWARD_FULL`],
+/// [`PAM_PRESSURE_FLATNESS`], `observer_gain_per_s` 20
+/// (`SEED003_OBSERVER_GAIN`). Returns [`PAM_OK`] or
+/// [`PAM_ERR_BAD_POINTER`], with nothing written.
+///
+/// # Safety
+/// `out` must be null or point to a writable `PamArm7Options`.
+#[no_mangle]
+pub unsafe extern "C" fn pam_arm7_options_default(out: *mut PamArm7Options) -> i32 {
+    if !usable(out) {
+        return PAM_ERR_BAD_POINTER;
     }
+    // SAFETY: non-null, aligned, writable by the contract; a raw write.
+    unsafe { out.write(PamArm7Options::seed003()) };
+    PAM_OK
 }
 
 /// One tick: the joint targets and the arm's readings in, the command out
@@ -456,11 +639,35 @@ pub unsafe extern "C" fn pam_arm7_fault(a: *const PamArm7) -> i32 {
     }
 }
 
+/// One quantity of the last tick's report (pam-core's `ArmReport`) into
+/// `*out`: `PAM_OK`, or a negative code with nothing written.
+///
+/// # Safety
+/// As for [`pam_arm7_fault`]; `out` must be null or point to `K` writable
+/// floats.
+unsafe fn report_into<const K: usize>(
+    a: *const PamArm7,
+    out: *mut [f32; K],
+    quantity: fn(&ArmReport<f32, PAM_ARM7_JOINTS>) -> [f32; K],
+) -> i32 {
+    if !usable(out) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    // SAFETY: forwarded from this function's contract.
+    let value = match unsafe { checked(a) } {
+        Ok(a) => quantity(&a.control().report()),
+        Err(code) => return code,
+    };
+    // SAFETY: non-null, aligned, `K` writable floats by the contract.
+    unsafe { out.write(value) };
+    PAM_OK
+}
+
 /// The feed-forward torques (N m, `+q`) the last tick computed, per joint,
 /// into `torque_nm` (pam-core's `ArmReport`). All NaN without
-/// feed-forward, before the first tick, and while a fault is latched;
-/// [`pam_arm7_reset`] does not clear them. Returns [`PAM_OK`] or a
-/// negative code, with nothing written.
+/// feed-forward, before the first tick, after [`pam_arm7_reset`] and while
+/// a fault is latched. Returns [`PAM_OK`] or a negative code, with nothing
+/// written.
 ///
 /// # Safety
 /// As for [`pam_arm7_fault`]; `torque_nm` must be null or point to seven
@@ -470,17 +677,47 @@ pub unsafe extern "C" fn pam_arm7_feedforward(
     a: *const PamArm7,
     torque_nm: *mut [f32; PAM_ARM7_JOINTS],
 ) -> i32 {
-    if !usable(torque_nm) {
-        return PAM_ERR_BAD_POINTER;
-    }
     // SAFETY: forwarded from this function's contract.
-    let tau: [f32; PAM_ARM7_JOINTS] = match unsafe { checked(a) } {
-        Ok(a) => a.control().report().feedforward_torque.into(),
-        Err(code) => return code,
-    };
-    // SAFETY: non-null, aligned, seven writable floats by the contract.
-    unsafe { torque_nm.write(tau) };
-    PAM_OK
+    unsafe { report_into(a, torque_nm, |r| r.feedforward_torque.into()) }
+}
+
+/// The disturbance observer's estimate after the last tick (N m, `+q`),
+/// per joint, into `torque_nm`: `Q_dis = M q''^ + h(q, q'^) + d q'^ - Q`,
+/// what the joint needed beyond its actuator's nominal torque `Q` (the
+/// muscle pair's affine model at the measured angle and pressures, the
+/// motor's last command); the loop subtracts it from the feed-forward.
+/// All NaN without observer, before the first tick, after
+/// [`pam_arm7_reset`] and while a fault is latched. Returns [`PAM_OK`] or a
+/// negative code, with nothing written.
+///
+/// # Safety
+/// As for [`pam_arm7_feedforward`].
+#[no_mangle]
+pub unsafe extern "C" fn pam_arm7_disturbance(
+    a: *const PamArm7,
+    torque_nm: *mut [f32; PAM_ARM7_JOINTS],
+) -> i32 {
+    // SAFETY: forwarded from this function's contract.
+    unsafe { report_into(a, torque_nm, |r| r.disturbance_torque.into()) }
+}
+
+/// The sensorless force at the tool after the last tick (N, base frame,
+/// `[Fx, Fy, Fz]`), into `force_n`: the force at `SEED003_TOOL` on link 7
+/// whose joint torques `J^T f` best explain the observer's disturbance
+/// estimate (damped least squares on the translational Jacobian): the
+/// external force acting on the tool (what the tool pushes on feels `-f`).
+/// The muscles' hysteresis, which the controller's model lacks, puts it
+/// off by a few N. The force/torque sensor's reading plays no part. All NaN without observer, before the first tick,
+/// after [`pam_arm7_reset`] and while a fault is latched. Returns
+/// [`PAM_OK`] or a negative code, with nothing written.
+///
+/// # Safety
+/// As for [`pam_arm7_fault`]; `force_n` must be null or point to three
+/// writable floats.
+#[no_mangle]
+pub unsafe extern "C" fn pam_arm7_tool_force(a: *const PamArm7, force_n: *mut [f32; 3]) -> i32 {
+    // SAFETY: forwarded from this function's contract.
+    unsafe { report_into(a, force_n, |r| r.tool_force.into()) }
 }
 
 /// `sizeof(PamArm7)` on the Rust side; C checks it against its own.

@@ -4,12 +4,13 @@
 //! motors on 3 and 5, bearing friction, limit stops) integrated by
 //! pam-core's `rk4_step`, behind `pam_arm7_plant_*`. It lets a C harness
 //! close the `pam_arm7_*` loop against the physics the host simulator
-//! uses, in f32. Firmware does not need it (a linker with `--gc-sections`
+//! uses, in f32, with an external wrench at the tool if the harness sets
+//! one. Firmware does not need it (a linker with `--gc-sections`
 //! drops it); it is in the library so that the panic-never check covers
 //! it too.
 //!
-//! The arm (its configuration and its muscles' committed hysteresis) lives
-//! in [`PamArm7Plant`]; the state is the caller's array of 42 floats, the
+//! The arm (its configuration, the wrench applied at the tool and its
+//! muscles' committed hysteresis) lives in [`PamArm7Plant`]; the state is the caller's array of 42 floats, the
 //! 6 x 7 `ArmState` column-major: per joint `[q (rad), q' (rad/s), p_up,
 //! p_down (absolute Pa), spool_up, spool_down (-1..1)]` on a muscle joint,
 //! `[q, q', tau_m (N m), 0, 0, 0]` on a motor joint
@@ -18,7 +19,7 @@
 use core::mem::{align_of, size_of};
 
 use nalgebra::SVector;
-use pam_core::pipeline::{Actuation, ArmCommand, MusclePair};
+use pam_core::pipeline::{Actuation, ArmCommand, MusclePair, Wrench};
 use pam_core::plant::arm::{Arm, ArmState, JointActuator};
 use pam_core::presets::seed003::seed003_arm;
 use pam_core::sim::integrate::rk4_step;
@@ -110,7 +111,8 @@ unsafe fn store(state: *mut f32, x: ArmState<f32, PAM_ARM7_JOINTS>) {
 }
 
 /// Builds the seed 003 arm (`seed003_arm::<f32>()`, no external wrench,
-/// the muscles' hysteresis unloaded at `q = 0`) into `*out`.
+/// the muscles' hysteresis unloaded at `q = 0`) into `*out`. A new init
+/// removes a wrench [`pam_arm7_plant_set_wrench`] applied.
 ///
 /// Returns [`PAM_OK`], [`PAM_ERR_BAD_POINTER`], or [`PAM_ERR_CONFIG`] if
 /// pam-core refuses the preset (it does not), with `*out` marked not
@@ -147,8 +149,8 @@ pub unsafe extern "C" fn pam_arm7_plant_init(out: *mut PamArm7Plant) -> i32 {
 
 /// The state at rest at `pose_rad` (seven angles, rad) with every muscle
 /// joint at `mean_pressure_pa -/+ dP` gauge (seed 000 eq. 7) and every
-/// motor at the torque that, with them, holds the arm against gravity
-/// (`Arm::equilibrium`), into `state` (42 floats, column-major); and per
+/// motor at the torque that, with them, holds the arm against gravity and
+/// the applied wrench (`Arm::equilibrium`), into `state` (42 floats, column-major); and per
 /// joint the value `pam_arm7_preset` needs to start there bumplessly into
 /// `hold`: `dP` (Pa) on a muscle joint, the motor's torque state (N m) on
 /// a motor joint. Also unloads the muscles' hysteresis at the pose (as the
@@ -207,6 +209,43 @@ pub unsafe extern "C" fn pam_arm7_plant_equilibrium(
         hold.write(h);
     }
     PAM_OK
+}
+
+/// Applies `wrench` (`[Fx, Fy, Fz, Mx, My, Mz]`, N and N m, base frame)
+/// to the arm at its tool, the force/torque sensor site on link 7 at
+/// `SEED003_TOOL` (the flange centre, 0.07 m out), from the next
+/// [`pam_arm7_plant_step`] on, until the next call (all zeros removes it).
+/// [`pam_arm7_plant_read`] reports it as the sensor's reading, and
+/// [`pam_arm7_plant_equilibrium`] holds the arm against it.
+///
+/// Returns [`PAM_OK`]; [`PAM_ERR_INVALID_ARG`] (nothing changed) for a NaN
+/// or infinite component; or a negative code for a bad pointer or
+/// `plant`.
+///
+/// # Safety
+/// `plant` as for [`pam_arm7_plant_equilibrium`]; `wrench` must be null or
+/// point to six readable floats.
+#[no_mangle]
+pub unsafe extern "C" fn pam_arm7_plant_set_wrench(
+    plant: *mut PamArm7Plant,
+    wrench: *const [f32; 6],
+) -> i32 {
+    if !usable(wrench) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    // SAFETY: forwarded from this function's contract.
+    let arm = match unsafe { checked_mut(plant) } {
+        Ok(p) => p.arm_mut(),
+        Err(code) => return code,
+    };
+    // SAFETY: non-null, aligned, six readable floats by the contract.
+    let w = Wrench::from(unsafe { wrench.read() });
+    // Site 0 is the tool (`seed003_arm`); pam-core refuses non-finite
+    // components without changing anything.
+    match arm.set_external_wrench(0, w) {
+        Ok(()) => PAM_OK,
+        Err(_) => PAM_ERR_INVALID_ARG,
+    }
 }
 
 /// The plant input of a command: the valve voltages and the motor torques
@@ -294,7 +333,8 @@ pub unsafe extern "C" fn pam_arm7_plant_step(
 
 /// The arm's sensor readings in `state` into `*out`: the true angles, the
 /// gauge pressures (zero on the motor joints), noise-free and unquantised,
-/// and the tool's wrench (zero: no external wrench is applied). Returns
+/// and the tool's wrench (the one [`pam_arm7_plant_set_wrench`] applies,
+/// zero without). Returns
 /// [`PAM_OK`] or a negative code, with nothing written.
 ///
 /// # Safety

@@ -11,8 +11,10 @@
 //!   estimator (`pam_hybrid_*`).
 //! * [`rig`]: a test plant, pam-core's seed 000 rig and its RK4 step
 //!   (`pam_rig_*`), so that C can close those loops against it.
-//! * [`arm`]: the seed 003 7-axis arm's decentralised cascade with an
-//!   optional gravity or inverse-dynamics feed-forward (`pam_arm7_*`).
+//! * [`arm`]: the seed 003 7-axis arm's joint loop: the decentralised
+//!   cascade with an optional gravity or inverse-dynamics feed-forward,
+//!   flatness-based pressure control or seed 000's PI loops, and the
+//!   disturbance observer with the sensorless tool force (`pam_arm7_*`).
 //! * [`arm_plant`]: a test plant for it, pam-core's seed 003 arm and its
 //!   RK4 step (`pam_arm7_plant_*`).
 //!
@@ -49,8 +51,8 @@ pub mod hybrid;
 pub mod rig;
 
 pub use arm::{
-    PAM_ARM7_ALIGN, PAM_ARM7_JOINTS, PAM_ARM7_SIZE, PAM_FEEDFORWARD_FULL, PAM_FEEDFORWARD_GRAVITY,
-    PAM_FEEDFORWARD_NONE,
+    PamArm7Options, PAM_ARM7_ALIGN, PAM_ARM7_JOINTS, PAM_ARM7_SIZE, PAM_FEEDFORWARD_FULL,
+    PAM_FEEDFORWARD_GRAVITY, PAM_FEEDFORWARD_NONE, PAM_PRESSURE_FLATNESS, PAM_PRESSURE_PI,
 };
 pub use arm_plant::{
     PAM_ARM7_MAX_SUBSTEPS, PAM_ARM7_PLANT_ALIGN, PAM_ARM7_PLANT_SIZE, PAM_ARM7_STATES,
