@@ -1,9 +1,11 @@
 // The seed 003 7-axis arm in closed loop, for the arm benches
 // (`benches/ticks.rs`) and the instruction counter
-// (`crates/pam-core/examples/dynamics_calls.rs`): at rest at a pose under
+// (`crates/pam-core/examples/arm_calls.rs`): at rest at a pose under
 // decentralised cascade control with gravity feed-forward at 0.5 ms
-// (`presets::seed003`), joint 2 moving +10 deg in 0.5 s from t = 0.2 s,
-// the plant at its default 0.1 ms step. Spliced in with `include!` as a
+// (`presets::seed003`, `arm7`), or under seed 003's full loop (the full
+// feed-forward, flatness-based pressure control, the disturbance observer
+// and the sensorless tool force, `arm7_seed003`), joint 2 moving +10 deg
+// in 0.5 s from t = 0.2 s, the plant at its default 0.1 ms step. Spliced in with `include!` as a
 // module: the including module defines the `logging.rs` adapter (itself
 // included) and `use arm7::*`.
 
@@ -14,10 +16,14 @@ mod arm7 {
     use nalgebra::SVector;
     use pam_core::pipeline::Loop;
     use pam_core::Real;
-    use pam_core::control::joint::{FeedForward, JointSpaceLoop};
+    use nalgebra::Vector3;
+    use pam_core::control::joint::{FeedForward, JointSpaceConfig, JointSpaceLoop, ToolPoint};
     use pam_core::pipeline::ArmMeasurements;
     use pam_core::plant::arm::{Arm, ArmState, JointActuator};
-    use pam_core::presets::seed003::{seed003_arm, seed003_control, seed003_sensors, SEED003_SAMPLE_TIME};
+    use pam_core::presets::seed003::{
+        seed003_arm, seed003_control, seed003_flatness, seed003_observer, seed003_sensors, SEED003_SAMPLE_TIME,
+        SEED003_TOOL,
+    };
     use pam_core::sim::sensors::ArmSensors;
     use pam_core::sim::setpoint::{JointTarget, JointTrajectory};
     use pam_core::sim::{Simulator, Trace, DEFAULT_PLANT_DT};
@@ -41,13 +47,34 @@ mod arm7 {
         pub(super) state: ArmState<T, 7>,
     }
 
+    /// The decentralised cascade with gravity feed-forward (the PI pressure
+    /// loops, no observer).
     pub(super) fn arm7<T: Real>() -> Arm7<T> {
+        arm7_with(|c| c.with_feedforward(FeedForward::Gravity))
+    }
+
+    /// Seed 003's full loop: the full feed-forward, flatness-based pressure
+    /// control and the disturbance observer (the presets' `seed003_flatness`
+    /// and `seed003_observer`), the sensorless force at `SEED003_TOOL`.
+    pub(super) fn arm7_seed003<T: Real>() -> Arm7<T> {
+        arm7_with(|c| {
+            c.with_feedforward(FeedForward::Full)
+                .with_flatness(Some(seed003_flatness()))
+                .with_observer(Some(seed003_observer()))
+                .with_tool(Some(ToolPoint {
+                    link: 6,
+                    point: Vector3::from(SEED003_TOOL).map(T::lit),
+                }))
+        })
+    }
+
+    /// The arm at rest at the pose, `seed003_control(&pose)` as `configure`
+    /// completes it, preset to the rest state.
+    fn arm7_with<T: Real>(configure: impl FnOnce(JointSpaceConfig<T, 7>) -> JointSpaceConfig<T, 7>) -> Arm7<T> {
         let pose = SVector::<T, 7>::from_iterator(ARM7_POSE_DEG.iter().map(|d| T::lit(d.to_radians())));
         let arm = seed003_arm::<T>().expect("the seed 003 arm is valid");
         let (state, dp) = arm.equilibrium(&pose, T::lit(3e5)).expect("the pose is inside every joint's travel");
-        let mut control = seed003_control(&pose)
-            .expect("the seed 003 loop is valid")
-            .with_feedforward(FeedForward::Gravity)
+        let mut control = configure(seed003_control(&pose).expect("the seed 003 loop is valid"))
             .build()
             .expect("the seed 003 loop builds");
         let mut target = pose;
@@ -93,9 +120,10 @@ mod arm7 {
         run.state[(0, 1)]
     }
 
-    /// The first `ticks` ticks' inputs (targets and readings) of the run.
-    pub(super) fn arm7_inputs<T: Real>(ticks: usize) -> Vec<(JointTarget<T, 7>, ArmMeasurements<T, 7>)> {
-        let mut run = arm7::<T>();
+    /// The first `ticks` ticks' inputs (targets and readings) of a copy of
+    /// `start` (`arm7()` or `arm7_seed003()`).
+    pub(super) fn arm7_inputs<T: Real>(start: &Arm7<T>, ticks: usize) -> Vec<(JointTarget<T, 7>, ArmMeasurements<T, 7>)> {
+        let mut run = *start;
         let mut logging = Logging::new(&mut run.control, ticks);
         let layout = run.sim.layout(&logging, &run.trajectory);
         let mut data = vec![T::zero(); layout.width() * Trace::<T>::rows_for(ticks, ticks)];

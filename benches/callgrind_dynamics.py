@@ -1,7 +1,7 @@
 """Instructions per call of pam's serial-chain dynamics, and of Pinocchio's
 and MuJoCo's on the same 7-DoF chain, counted by valgrind's callgrind.
 
-    python benches/callgrind_dynamics.py [--calls 2000] [--chain seed003|random] [--pam-only]
+    python benches/callgrind_dynamics.py [--calls 2000] [--chain seed003|random] [--pam-only] [--arm-only]
 
 (``make bench-dynamics`` runs it.) pam: the release build of
 ``crates/pam-core/examples/dynamics_calls.rs`` calls one function ``n``
@@ -25,6 +25,17 @@ joints' Jacobians, without the frame's columns) is listed for reference. ``mj_fo
 than forward dynamics (sensors, energy, actuation, the constraint stage's
 bookkeeping with contacts and constraints off), so their ratios are upper
 bounds of what the dynamics alone costs MuJoCo.
+
+The seed 003 arm as a whole (``crates/pam-core/examples/arm_calls.rs``,
+``benches/arm7.rs``) is counted the same way: one tick of the 7-joint
+decentralised cascade with gravity feed-forward (``arm7_tick``), one tick
+of seed 003's full loop (``arm7_tick_seed003``: the full feed-forward,
+flatness-based pressure control, the disturbance observer and the
+sensorless tool force), each at f64 and f32, and one simulated second.
+``--arm-only`` counts only these (no valgrind runs of the chain functions,
+no Pinocchio or MuJoCo). The seed 003 tick's budget is
+:data:`SEED003_TICK_BUDGET` instructions on x86-64 (see ``docs/dynamics.md``
+for what it stands for on a Cortex-M4F).
 """
 
 from __future__ import annotations
@@ -48,9 +59,19 @@ COMPARE = ROOT / "benches" / "chain_compare.py"
 
 PAM_FUNCTIONS = ["rnea", "crba", "forward_dynamics", "jacobian", "forward_kinematics", "gravity", "rk4_step"]
 #: Whole-arm figures (the seed 003 arm of ``benches/arm7.rs``) and how many
-#: calls count them: one tick of the 7-joint loop with gravity feed-forward,
-#: one simulated second of the arm (2000 ticks, 10 000 RK4 steps).
-ARM_FUNCTIONS = {"arm7_tick": 2000, "arm7_second": 1}
+#: calls count them: one tick of the 7-joint loop with gravity feed-forward
+#: and one of seed 003's full loop, at f64 and f32; one simulated second of
+#: the arm (2000 ticks, 10 000 RK4 steps).
+ARM_FUNCTIONS = {
+    "arm7_tick": 2000,
+    "arm7_tick_f32": 2000,
+    "arm7_tick_seed003": 2000,
+    "arm7_tick_seed003_f32": 2000,
+    "arm7_second": 1,
+}
+#: Instructions one tick of seed 003's full loop may take on x86-64: a proxy
+#: for fitting well inside 0.5 ms at 168 MHz on a Cortex-M4F.
+SEED003_TICK_BUDGET = 20_000
 #: (pam function, library, driver call, callgrind function pattern)
 OTHERS = [
     ("rnea", "pinocchio", "rnea", "*pinocchio::impl::rnea<*"),
@@ -114,13 +135,17 @@ def main() -> int:
     ap.add_argument("--calls", type=int, default=2000)
     ap.add_argument("--chain", default="seed003", choices=["seed003", "random"])
     ap.add_argument("--pam-only", action="store_true")
+    ap.add_argument("--arm-only", action="store_true", help="count only the seed 003 arm's figures")
     args = ap.parse_args()
     if shutil.which("valgrind") is None:
         raise SystemExit("valgrind is not installed (apt-get install valgrind)")
     build()
     n = args.calls
-    pam_counts = {f: per_call(lambda k, f=f: [str(EXAMPLE), f, str(k), args.chain], n) for f in PAM_FUNCTIONS}
     arm_counts = {f: per_call(lambda k, f=f: [str(ARM_EXAMPLE), f, str(k)], calls) for f, calls in ARM_FUNCTIONS.items()}
+    if args.arm_only:
+        print_arm(arm_counts, None)
+        return 0
+    pam_counts = {f: per_call(lambda k, f=f: [str(EXAMPLE), f, str(k), args.chain], n) for f in PAM_FUNCTIONS}
     others: dict[tuple[str, str, str], float] = {}
     python = sys.executable
     if not args.pam_only and args.chain == "seed003":
@@ -146,17 +171,29 @@ def main() -> int:
             name = f"{lib} {call}"
             first = f"{f:<20}{pam_counts[f]:>8.0f}" if k == 0 else " " * 28
             print(f"{first}   {name:<34}{cost:>8.0f}{cost / pam_counts[f]:>11.2f}")
+    print_arm(arm_counts, pam_counts["rk4_step"])
+    return 0
+
+
+def print_arm(arm_counts: dict[str, float], step: float | None) -> None:
     print()
-    print("The seed 003 7-axis arm (benches/arm7.rs), f64:")
-    tick, second = arm_counts["arm7_tick"], arm_counts["arm7_second"]
-    print(f"  one tick of the 7-joint cascade with gravity feed-forward: {tick:.0f} instructions")
+    print("The seed 003 7-axis arm (benches/arm7.rs), x86-64, instructions per tick:")
+    print(f"  {'loop':<72}{'f64':>8}{'f32':>8}")
+    for name, key in [
+        ("the 7-joint decentralised cascade with gravity feed-forward", "arm7_tick"),
+        ("seed 003's full loop (full feed-forward, flatness, observer, tool force)", "arm7_tick_seed003"),
+    ]:
+        print(f"  {name:<72}{arm_counts[key]:>8.0f}{arm_counts[key + '_f32']:>8.0f}")
+    worst = max(arm_counts["arm7_tick_seed003"], arm_counts["arm7_tick_seed003_f32"])
+    verdict = "within" if worst <= SEED003_TICK_BUDGET else "OVER"
+    print(f"  seed 003's full loop: {verdict} its budget of {SEED003_TICK_BUDGET} instructions")
+    second = arm_counts["arm7_second"]
     print(
-        f"  one simulated second (2000 ticks of 0.5 ms, RK4 at 0.1 ms): {second / 1e6:.1f} M instructions, "
+        f"  one simulated second, f64 (2000 ticks of 0.5 ms, RK4 at 0.1 ms): {second / 1e6:.1f} M instructions, "
         f"{second / 10_000:.0f} per RK4 step with the loop's share"
     )
-    step = pam_counts["rk4_step"]
-    print(f"  (the bare chain's RK4 step: {step:.0f}; the muscles, valves, hysteresis and sensors make up the rest)")
-    return 0
+    if step is not None:
+        print(f"  (the bare chain's RK4 step: {step:.0f}; the muscles, valves, hysteresis and sensors make up the rest)")
 
 
 if __name__ == "__main__":

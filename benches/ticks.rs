@@ -26,6 +26,9 @@
 //! * `arm7_tick/{f64,f32}`: one tick of the seed 003 7-joint decentralised
 //!   cascade with gravity feed-forward (`benches/arm7.rs`), replaying its
 //!   own closed-loop run;
+//! * `arm7_seed003_tick/{f64,f32}`: the same for seed 003's full loop: the
+//!   full feed-forward, flatness-based pressure control, the disturbance
+//!   observer and the sensorless tool force;
 //! * `arm7_1s/{f64,f32}`: one simulated second of the seed 003 arm (2000
 //!   ticks of 0.5 ms, RK4 at 0.1 ms).
 //!
@@ -469,23 +472,39 @@ fn impedance_tick(c: &mut Criterion) {
 
 include!("arm7.rs");
 
+/// Benches one tick of `start`'s loop replaying 0.5 s of its own
+/// closed-loop run (the move of joint 2 included).
+fn bench_arm7<T: Real>(group: &mut Group<'_>, name: &str, start: Arm7<T>) {
+    let inputs = arm7_inputs(&start, 1000);
+    let mut control = black_box(start.control);
+    let mut next = inputs.iter().copied().cycle();
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            next.next()
+                .map(|(r, m)| control.tick(black_box(r), black_box(&m)))
+        })
+    });
+    assert!(control.fault().is_none(), "{name} faulted");
+}
+
 /// One tick of the seed 003 7-joint decentralised cascade with gravity
 /// feed-forward, replaying 0.5 s of its own closed-loop run (the move of
 /// joint 2 included), f64 and f32.
 fn arm7_tick(c: &mut Criterion) {
     fn bench<T: Real>(group: &mut Group<'_>, name: &str) {
-        let inputs = arm7_inputs::<T>(1000);
-        let mut control = black_box(arm7::<T>().control);
-        let mut next = inputs.iter().copied().cycle();
-        group.bench_function(name, |b| {
-            b.iter(|| {
-                next.next()
-                    .map(|(r, m)| control.tick(black_box(r), black_box(&m)))
-            })
-        });
-        assert!(control.fault().is_none(), "arm7_tick/{name} faulted");
+        bench_arm7(group, name, arm7::<T>());
     }
     tick_group(c, "arm7_tick", bench::<f64>, bench::<f32>);
+}
+
+/// One tick of seed 003's full loop (the full feed-forward, flatness-based
+/// pressure control, the disturbance observer and the sensorless tool
+/// force), replaying 0.5 s of its own closed-loop run, f64 and f32.
+fn arm7_seed003_tick(c: &mut Criterion) {
+    fn bench<T: Real>(group: &mut Group<'_>, name: &str) {
+        bench_arm7(group, name, arm7_seed003::<T>());
+    }
+    tick_group(c, "arm7_seed003_tick", bench::<f64>, bench::<f32>);
 }
 
 /// One simulated second of the seed 003 arm: 2000 ticks of 0.5 ms, five RK4
@@ -522,7 +541,8 @@ fn arm7_1s(c: &mut Criterion) {
 /// generated `pub fn` needs no doc comment.
 mod suite {
     use super::{
-        arm7_1s, arm7_tick, cascade_tick, flagship_1s, hybrid_tick, impedance_tick, pid_tick,
+        arm7_1s, arm7_seed003_tick, arm7_tick, cascade_tick, flagship_1s, hybrid_tick,
+        impedance_tick, pid_tick,
     };
     criterion::criterion_group!(
         benches,
@@ -532,6 +552,7 @@ mod suite {
         hybrid_tick,
         impedance_tick,
         arm7_tick,
+        arm7_seed003_tick,
         arm7_1s
     );
 }

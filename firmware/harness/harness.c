@@ -12,7 +12,11 @@
  * For the seed 003 7-axis arm loop (pam_arm7_*), against pam-core's seed
  * 003 arm (pam_arm7_plant_*): the ABI and argument checks, a cold start
  * holding with and without feed-forward, a move of joint 2, a preset
- * start, and the safety gate holding every joint.
+ * start, and the safety gate holding every joint; then seed 003's loop
+ * (pam_arm7_init_options: flatness-based pressure control and the
+ * disturbance observer) on the same hold and move against the PI loops,
+ * its sensorless tool force under a push at the tool
+ * (pam_arm7_plant_set_wrench), its preset start and its safety gate.
  *
  * Exit status 0 when every check passed, 1 otherwise.
  */
