@@ -158,8 +158,10 @@ def simulate(
     arm (a ``pam.Arm`` under a ``pam.JointLoop`` along a
     ``pam.JointTrajectory``) ``plant_dt``, ``every``, ``cold_start``,
     ``initial_deg``, ``mean_pressure_bar``, ``encoder_bits``,
-    ``pressure_noise_bar``, ``wrench_noise``, ``seed``. An arm's signals
-    are ``(ticks, N)``."""
+    ``pressure_noise_bar``, ``wrench_noise``, ``seed``, ``wrenches``
+    (``(time s, site, (fx, fy, fz, mx, my, mz))`` pushes on the arm). An
+    arm's signals are ``(rows, N)``, the tool force estimate ``(rows,
+    3)``."""
     if isinstance(plant, _pam.Arm):
         if not isinstance(loop, _pam.JointLoop) or not isinstance(setpoint, _pam.JointTrajectory):
             raise _pam.PamError("an Arm runs under a JointLoop along a JointTrajectory")

@@ -28,7 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 from numpy.typing import NDArray
@@ -194,6 +194,186 @@ def seed003_rig(**_: object) -> RigStudy:
         loop = _pam.JointLoop(model, pose_deg=[0.0], gain_factor=1.0, **options)
         runs[key] = simulate(plant, loop, trajectory, duration=RIG_DURATION, title=f"seed003-rig {LABELS[key]}")
     return RigStudy(runs)
+
+
+# --- seed003-fig2 -----------------------------------------------------------------------
+
+#: Joint 1 (the base's vertical axis: no gravity torque) moves left/right
+#: by this amplitude (deg) about the pose, the other joints hold it.
+FIG2_POSE_DEG = (0.0, 20.0, 0.0, 35.0, 0.0, 20.0, 0.0)
+FIG2_AMPLITUDE_DEG = 30.0
+#: Calibration: one slow period (0.1 Hz) per (co-contraction bar, sideways
+#: force at the tool N): two co-contractions without load, and 3 bar with
+#: the tool pushed either way, so that the pressures vary apart and the
+#: torque away from zero, and A, B and C separate. (Unloaded sweeps alone
+#: leave the torque near zero whatever the pressures: a fit to them lowers
+#: the model's gain until the hysteresis disappears from it.)
+FIG2_CALIBRATION = ((2.0, 0.0), (4.0, 0.0), (3.0, 6.0), (3.0, -6.0))
+FIG2_CALIBRATION_HZ = 0.1
+#: Validation: seed 003's "slow left/right movement", at 3 bar.
+FIG2_VALIDATION = (3.0, 0.05)
+#: The plant's joint 1 differs from the controller's model: its neutral
+#: angle by this much (deg) and its pulley radius by this factor.
+FIG2_NEUTRAL_OFFSET_DEG = 2.0
+FIG2_LEVER_FACTOR = 1.05
+#: The calibrated model's grid (points over the movement's range).
+FIG2_POINTS: Final = 13
+#: Rows kept: every 10th tick (5 ms).
+FIG2_EVERY = 10
+
+
+def _slow_sweep(frequency_hz: float, periods: int = 1) -> FloatArray:
+    """Joint positions (deg) per tick: joint 1 ``A sin(2 pi f t)`` about
+    the pose, its amplitude faded in over the first quarter period so that
+    the move starts at rest; ``periods`` full periods after the fade."""
+    n = int(round((periods + 0.25) / frequency_hz / TS))
+    t = np.arange(n) * TS
+    fade_time = 0.25 / frequency_hz
+    fade = np.clip(t / fade_time, 0.0, 1.0)
+    fade = fade * fade * (3.0 - 2.0 * fade)
+    q = np.tile(np.asarray(FIG2_POSE_DEG, float), (n, 1))
+    q[:, 0] += FIG2_AMPLITUDE_DEG * fade * np.sin(2.0 * np.pi * frequency_hz * t)
+    return q
+
+
+@dataclass(frozen=True)
+class Fig2Study:
+    """seed003-fig2: joint 1's torque models over a slow left/right move."""
+
+    angle_deg: FloatArray
+    """Joint 1's angle (deg) over the validation run."""
+    velocity: FloatArray
+    """Its velocity (deg/s)."""
+    true_torque: FloatArray
+    """The torque the plant's muscles give (N m): their forces with the
+    hysteresis, through the plant's own lever."""
+    nominal: FloatArray
+    """The controller's nominal model on the measured pressures (N m)."""
+    calibrated: FloatArray
+    """The model calibrated on the joint (``pam.CalibratedTorque``) (N m)."""
+    runs: dict[str, Run]
+
+    def model_errors(self) -> dict[str, float]:
+        """RMS of each model minus the true torque (N m)."""
+        return {
+            "nominal": float(np.sqrt(np.mean((self.nominal - self.true_torque) ** 2))),
+            "calibrated": float(np.sqrt(np.mean((self.calibrated - self.true_torque) ** 2))),
+        }
+
+    def loop_heights(self, window_deg: float = 10.0) -> dict[str, float]:
+        """Each curve's mean moving right minus mean moving left within
+        ``window_deg`` of the pose (N m): the hysteresis loop's height."""
+        near = np.abs(self.angle_deg - FIG2_POSE_DEG[0]) < window_deg
+        right, left = near & (self.velocity > 1.0), near & (self.velocity < -1.0)
+        out = {}
+        for name, y in (("true", self.true_torque), ("nominal", self.nominal), ("calibrated", self.calibrated)):
+            out[name] = float(y[right].mean() - y[left].mean())
+        return out
+
+    def summary(self) -> str:
+        e, h = self.model_errors(), self.loop_heights()
+        lines = [
+            f"validation: +/-{FIG2_AMPLITUDE_DEG:g} deg at {FIG2_VALIDATION[1]:g} Hz, {FIG2_VALIDATION[0]:g} bar "
+            f"co-contraction; true torque RMS {np.sqrt(np.mean(self.true_torque**2)):.3f} N m",
+            f"nominal model     RMS error {e['nominal']:.3f} N m   loop height {h['nominal']:+.3f} N m",
+            f"calibrated model  RMS error {e['calibrated']:.3f} N m   loop height {h['calibrated']:+.3f} N m",
+            f"true torque                             loop height {h['true']:+.3f} N m",
+            f"calibrating on the joint ({len(FIG2_CALIBRATION)} slow periods: "
+            f"{', '.join(f'{b:g} bar {f:+g} N' for b, f in FIG2_CALIBRATION)} sideways at the tool) takes out the plant's "
+            f"{FIG2_NEUTRAL_OFFSET_DEG:g} deg neutral-angle and {100 * (FIG2_LEVER_FACTOR - 1):.0f} % lever "
+            f"errors ({e['nominal'] / e['calibrated']:.1f}-fold lower RMS); the hysteresis loop stays in both models",
+            "DEPARTS from seed 003 Fig. 2, where the loop shows in all three curves, the measured one too: here the "
+            "true torque is the muscles' own (hysteresis included), so its loop is only the bearing's viscous "
+            "friction, and the models, which read the pressures, carry the hysteresis as their error",
+        ]
+        faults = {k: r.fault for k, r in self.runs.items() if r.fault is not None}
+        if faults:
+            lines.append(f"FAULT: {faults}")
+        return "\n  ".join(lines)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """Torque (N m) against joint 1's angle (deg) for the three curves
+        (Fig. 2's layout), and against time; writes a PNG when ``path`` is
+        given. Returns the figure."""
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(10.0, 5.4))
+        ax_loop, ax_time = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.2, 1]})
+        time = np.arange(len(self.angle_deg)) * TS * FIG2_EVERY
+        curves = (
+            ("true torque (plant, with hysteresis)", self.true_torque, "k-", 2.0),
+            ("nominal model", self.nominal, "C0-", 0.9),
+            ("locally calibrated model", self.calibrated, "C1-", 0.9),
+        )
+        for label, y, style, lw in curves:
+            ax_loop.plot(self.angle_deg, y, style, lw=lw, label=label)
+            ax_time.plot(time, y, style, lw=lw, label=label)
+        ax_loop.set_xlabel("joint 1 angle (deg)")
+        ax_loop.set_ylabel("joint 1 torque (N m)")
+        ax_loop.set_title("torque over the angle", fontsize=9)
+        ax_time.set_xlabel("time (s)")
+        ax_time.set_ylabel("joint 1 torque (N m)")
+        ax_time.set_title("torque over time", fontsize=9)
+        for ax in (ax_loop, ax_time):
+            ax.grid(True, alpha=0.3)
+        handles, labels = ax_loop.get_legend_handles_labels()
+        fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, frameon=False)
+        fig.suptitle(
+            f"seed003-fig2: joint 1 torque models, slow left/right move +/-{FIG2_AMPLITUDE_DEG:g} deg at "
+            f"{FIG2_VALIDATION[1]:g} Hz (Fig. 2)",
+            fontsize=10,
+        )
+        fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))
+        return save(fig, path)
+
+
+def seed003_fig2(**_: object) -> Fig2Study:
+    """Seed 003 Fig. 2: joint 1's nominal, calibrated and true torque over a slow left/right move.
+
+    The plant's joint 1 differs from the controller's model (neutral angle,
+    lever); slow sweeps at three co-contractions calibrate the local model
+    (``pam.CalibratedTorque``), a slower sweep validates it."""
+    model = _pam.Arm.seed003()
+    params = model.parameters()
+    first = dict(params[0])
+    first["neutral_angle_deg"] += FIG2_NEUTRAL_OFFSET_DEG
+    first["lever_radius"] *= FIG2_LEVER_FACTOR
+    plant = _pam.Arm(model.chain, [first, *params[1:]], sites=model.sites)
+
+    def sweep(name: str, mean_bar: float, frequency: float, force: float = 0.0) -> Run:
+        q = _slow_sweep(frequency)
+        trajectory = _pam.JointTrajectory.sampled(q, ts=TS)
+        loop = _pam.JointLoop(model, pose_deg=list(FIG2_POSE_DEG), feedforward="full", co_contraction_bar=mean_bar)
+        push = [(0.0, 0, (0.0, force, 0.0, 0.0, 0.0, 0.0))] if force else []
+        return simulate(plant, loop, trajectory, duration=len(q) * TS, every=FIG2_EVERY, wrenches=push, title=name)
+
+    runs = {
+        f"calibration {b:g} bar {f:+g} N": sweep(f"seed003-fig2 calibration {b:g} bar, {f:+g} N", b, FIG2_CALIBRATION_HZ, f)
+        for b, f in FIG2_CALIBRATION
+    }
+    angle, up, down, torque = (
+        np.concatenate([r[key][:, 0] for r in runs.values()])
+        for key in ("measured_angle", "pressure_up", "pressure_down", "actuator_torque")
+    )
+    angle = np.degrees(angle)
+    span = FIG2_AMPLITUDE_DEG + 2.0
+    calibrated = _pam.CalibratedTorque.fit(
+        FIG2_POSE_DEG[0] - span, FIG2_POSE_DEG[0] + span, angle, up / 1e5, down / 1e5, torque, points=FIG2_POINTS
+    )
+    run = sweep("seed003-fig2 validation", *FIG2_VALIDATION)
+    runs["validation"] = run
+    q = np.degrees(run["measured_angle"][:, 0])
+    p_up, p_down = run["pressure_up"][:, 0] / 1e5, run["pressure_down"][:, 0] / 1e5
+    coefficients = np.array([_pam.muscle_torque_coefficients(model, 0, x) for x in q])
+    nominal = coefficients[:, 0] * p_down - coefficients[:, 1] * p_up + coefficients[:, 2]
+    return Fig2Study(
+        angle_deg=q,
+        velocity=np.degrees(run["velocity"][:, 0]),
+        true_torque=run["actuator_torque"][:, 0],
+        nominal=nominal,
+        calibrated=np.asarray(calibrated.torque(q, p_up, p_down)),
+        runs=runs,
+    )
 
 
 # --- seed003-iso-path --------------------------------------------------------------------
@@ -547,6 +727,7 @@ def seed003_force(**_: object) -> ForceStudy:
 #: Scenario name -> function, merged into ``pam.scenarios.SCENARIOS``.
 STUDIES: dict[str, Callable[..., Any]] = {
     "seed003-rig": seed003_rig,
+    "seed003-fig2": seed003_fig2,
     "seed003-iso-path": seed003_iso_path,
     "seed003-force": seed003_force,
 }

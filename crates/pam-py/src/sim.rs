@@ -606,6 +606,12 @@ fn run_arm<'py, const N: usize>(
         let start = reference.at(0.0);
         run_arm_on(py, arm, config, &mut reference, start, run)
     } else {
+        if trajectory.dof() != N {
+            return Err(bad(
+                "trajectory",
+                &format!("has {} joints, the arm {N}", trajectory.dof()),
+            ));
+        }
         let targets = trajectory.targets::<N>();
         let mut reference = SampledTrajectory::new(&targets, trajectory.ts).map_err(KernelError)?;
         let start = reference.at_tick(0);

@@ -113,11 +113,16 @@ fn scaled<const N: usize>(
             ..f
         }))
         .with_co_contraction(options.co_contraction_bar)
-        .map_err(|e| {
-            KernelError(e.renamed(match e.parameter() {
+        .map_err(|e| match e {
+            pam_core::Error::Inconsistent("mean_pressure_bar") => bad(
+                "co_contraction_bar",
+                "must be below the muscles' rated pressure (max_pressure_bar of each pair)",
+            ),
+            e => KernelError(e.renamed(match e.parameter() {
                 "mean_pressure_bar" => "co_contraction_bar",
                 other => other,
             }))
+            .into(),
         })?;
     config.velocity_filter.ts = options.ts;
     if let Some(gains) = &options.observer_gain {

@@ -6,11 +6,12 @@
 use crate::control::PyActuation;
 use crate::plant::arm::PyArm;
 use crate::plant::muscle_pair::arm_muscle;
+use crate::plant::rig::pulley_pair_entries;
 use crate::{KernelError, PA_PER_BAR};
 use pam_core::control::pressure::{FlatnessConfig, FlatnessPressure};
 use pam_core::pipeline::{Measurements, MusclePair};
 use pam_core::plant::arm::ArmMuscle;
-use pam_core::plant::muscle::{Dmsp20, MuscleModel, DMSP20_BRAID_ANGLE_DEG, DMSP20_REST_DIAMETER};
+use pam_core::plant::muscle::Dmsp20;
 use pam_core::plant::rig::PulleyGeometry;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -115,32 +116,17 @@ impl PyFlatnessPressure {
     fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let c = self.model.config();
         let f = self.inner.config();
-        let entries: [(&str, f64); 22] = [
+        let entries: [(&str, f64); 3] = [
             ("ts", f.ts),
             ("gain", f.gain),
             ("reference_filter", f.reference_filter),
-            ("lever_radius", c.geometry.lever_radius()),
-            ("rest_length", c.muscle.rest_length()),
-            ("neutral_angle", c.geometry.neutral_angle()),
-            ("neutral_contraction", c.geometry.neutral_contraction()),
-            ("rest_diameter", DMSP20_REST_DIAMETER),
-            ("braid_angle", DMSP20_BRAID_ANGLE_DEG.to_radians()),
-            ("gas_constant", c.pneumatics.gas_constant),
-            ("temperature", c.pneumatics.temperature),
-            ("polytropic", c.pneumatics.polytropic),
-            ("supply", c.pneumatics.supply),
-            ("atmosphere", c.pneumatics.atmosphere),
-            ("dead_volume", c.pneumatics.dead_volume),
-            ("valve_conductance", c.valve.orifice.conductance()),
-            ("valve_critical_ratio", c.valve.orifice.critical_ratio()),
-            ("spool_time_constant", c.valve.spool_time_constant),
-            ("null_voltage", c.valve.null_voltage),
-            ("valve_span", c.valve.span),
-            ("valve_dead_band", c.valve.dead_band),
-            ("valve_leak_fraction", c.valve.leak_fraction),
         ];
         let d = PyDict::new(py);
-        for (k, v) in entries {
+        for (k, v) in
+            entries
+                .into_iter()
+                .chain(pulley_pair_entries(&c.geometry, &c.pneumatics, &c.valve))
+        {
             d.set_item(k, v)?;
         }
         Ok(d)

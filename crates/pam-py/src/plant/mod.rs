@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 pub(crate) mod arm;
 pub(crate) mod muscle_pair;
 mod papers;
-mod rig;
+pub(crate) mod rig;
 mod valve;
 
 pub(crate) use rig::PyRig;

@@ -9,8 +9,8 @@ use pam_core::plant::hysteresis::MaxwellSlipConfig;
 use pam_core::plant::muscle::{
     Dmsp20, MuscleModel, DMSP20_BRAID_ANGLE_DEG, DMSP20_FORCE, DMSP20_REST_DIAMETER,
 };
-use pam_core::plant::pneumatics::Iso6358;
-use pam_core::plant::rig::{Plane, RigConfig};
+use pam_core::plant::pneumatics::{Iso6358, Pneumatics, ValveConfig};
+use pam_core::plant::rig::{Plane, PulleyGeometry, RigConfig};
 use pam_core::presets::seed000::Seed000Rig;
 use pam_core::presets::seed000::SEED000_ELEMENTS;
 use pam_core::sim::integrate::{rk4_step, Plant};
@@ -184,7 +184,7 @@ impl PyRig {
             Plane::Vertical => c.arm.gravity,
             Plane::Horizontal => 0.0,
         };
-        let entries: [(&str, f64); 37] = [
+        let entries: [(&str, f64); 18] = [
             ("arm_mass", c.arm.arm_mass),
             ("arm_cog_x", c.arm.arm_cog[0]),
             ("arm_cog_y", c.arm.arm_cog[1]),
@@ -201,32 +201,17 @@ impl PyRig {
             ("stop_stiffness", c.stops.stiffness),
             ("stop_damping", c.stops.damping),
             ("contact_radius", c.stops.contact_radius),
-            ("lever_radius", c.geometry.lever_radius()),
-            ("rest_length", c.geometry.rest_length()),
-            ("neutral_angle", c.geometry.neutral_angle()),
-            ("neutral_contraction", c.geometry.neutral_contraction()),
-            ("rest_diameter", DMSP20_REST_DIAMETER),
-            ("braid_angle", DMSP20_BRAID_ANGLE_DEG.to_radians()),
-            ("gas_constant", c.pneumatics.gas_constant),
-            ("temperature", c.pneumatics.temperature),
-            ("polytropic", c.pneumatics.polytropic),
-            ("supply", c.pneumatics.supply),
-            ("atmosphere", c.pneumatics.atmosphere),
-            ("dead_volume", c.pneumatics.dead_volume),
-            ("valve_conductance", c.valve.orifice.conductance()),
-            ("valve_critical_ratio", c.valve.orifice.critical_ratio()),
-            ("spool_time_constant", c.valve.spool_time_constant),
-            ("null_voltage", c.valve.null_voltage),
-            ("valve_span", c.valve.span),
-            ("valve_dead_band", c.valve.dead_band),
-            ("valve_leak_fraction", c.valve.leak_fraction),
             (
                 "linearise_above_ratio",
                 pam_core::plant::pneumatics::LINEARISE_ABOVE_RATIO,
             ),
             ("hysteresis_band", c.hysteresis.map_or(0.0, |h| h.band())),
         ];
-        for (k, v) in entries {
+        for (k, v) in
+            entries
+                .into_iter()
+                .chain(pulley_pair_entries(&c.geometry, &c.pneumatics, &c.valve))
+        {
             d.set_item(k, v)?;
         }
         // the elements (zeros when hysteresis is off: no element carries force)
@@ -364,4 +349,36 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(valve_mass_flow, m)?)?;
     m.add_class::<PyRig>()?;
     Ok(())
+}
+
+/// A DMSP-20 pair on a pulley, its air and its valve as `parameters()`
+/// entries (SI): the one list the rig and the flatness controller's model
+/// both report.
+pub(crate) fn pulley_pair_entries(
+    geometry: &PulleyGeometry<f64>,
+    pneumatics: &Pneumatics<f64>,
+    valve: &ValveConfig<f64>,
+) -> [(&'static str, f64); 19] {
+    let c = (geometry, pneumatics, valve);
+    [
+        ("lever_radius", c.0.lever_radius()),
+        ("rest_length", c.0.rest_length()),
+        ("neutral_angle", c.0.neutral_angle()),
+        ("neutral_contraction", c.0.neutral_contraction()),
+        ("rest_diameter", DMSP20_REST_DIAMETER),
+        ("braid_angle", DMSP20_BRAID_ANGLE_DEG.to_radians()),
+        ("gas_constant", c.1.gas_constant),
+        ("temperature", c.1.temperature),
+        ("polytropic", c.1.polytropic),
+        ("supply", c.1.supply),
+        ("atmosphere", c.1.atmosphere),
+        ("dead_volume", c.1.dead_volume),
+        ("valve_conductance", c.2.orifice.conductance()),
+        ("valve_critical_ratio", c.2.orifice.critical_ratio()),
+        ("spool_time_constant", c.2.spool_time_constant),
+        ("null_voltage", c.2.null_voltage),
+        ("valve_span", c.2.span),
+        ("valve_dead_band", c.2.dead_band),
+        ("valve_leak_fraction", c.2.leak_fraction),
+    ]
 }
