@@ -459,3 +459,25 @@ def test_rls_constant_forgetting_is_weighted_regularised_least_squares(
     status = [step.update(float(uk), float(yk)) for uk, yk in zip(u[: depth + 3], y[: depth + 3])]
     assert status == ["filling"] * depth + ["updated"] * 3
     np.testing.assert_allclose(step.theta, history[depth + 2], rtol=1e-14, atol=1e-14)
+
+
+def test_a_nearly_common_root_is_named_not_solved():
+    """A's root 0.5 and B's 0.5 + 1e-13: the solver used to return G of
+    order 1e12 missing T by 4e-4, and RstController placed the poles 0.07
+    off; both now refuse, naming the two roots."""
+    a = np.poly([0.5, 0.3])
+    b = np.r_[0.0, np.poly([0.5 + 1e-13])]
+    t = np.poly([0.2, 0.1, 0.05])
+    for call in (
+        lambda: pam.solve_diophantine(a, b, t, integrator=False),
+        lambda: pam.solve_diophantine(a, b, t, integrator=False, order="high"),
+        lambda: pam.RstController(a, b, t, ts=0.01),
+    ):
+        with pytest.raises(pam.PamError, match=r"a's z = 0\.5, b's z = 0\.5000000000001 \(1\.0e-13 apart\)") as e:
+            call()
+        assert e.value.parameter == "b"
+    # 1e-3 apart the design is well posed: the identity holds to rounding
+    b = np.r_[0.0, np.poly([0.501])]
+    f, g, _, residual = pam.solve_diophantine(a, b, t, integrator=False)
+    assert residual < 1e-12
+    np.testing.assert_allclose(np.polyadd(np.convolve(a, f), np.convolve(b, g)), t, atol=1e-12)

@@ -31,7 +31,7 @@ pub(crate) fn coeffs<'py>(py: Python<'py>, p: &Poly<f64, N>) -> Bound<'py, PyArr
     p.coeffs().to_vec().into_pyarray(py)
 }
 
-fn with_integrator(
+pub(crate) fn with_integrator(
     name: &'static str,
     a: Poly<f64, N>,
     integrator: bool,
@@ -42,6 +42,47 @@ fn with_integrator(
     let diff = Poly::<f64, N>::difference().map_err(KernelError)?;
     a.mul::<N, N>(&diff)
         .map_err(|e| KernelError(e.renamed(name)).into())
+}
+
+/// A design's error as Python sees it: when the solver finds `a` (the
+/// integrator included) and `b` not coprime, the message names the pair of
+/// roots closest to common, so that the caller knows what to cancel.
+pub(crate) fn design_error(e: pam_core::Error, a: &Poly<f64, N>, b: &Poly<f64, N>) -> PyErr {
+    if e != pam_core::Error::Inconsistent("b") {
+        return KernelError(e).into();
+    }
+    let (mut ra, mut rb) = ([(0.0, 0.0); N], [(0.0, 0.0); N]);
+    let (na, nb) = match (a.roots(&mut ra), b.roots(&mut rb)) {
+        (Ok(na), Ok(nb)) => (na, nb),
+        _ => return KernelError(e).into(),
+    };
+    let closest = ra
+        .iter()
+        .take(na)
+        .flat_map(|x| rb.iter().take(nb).map(move |y| (*x, *y)))
+        .map(|(x, y)| (x, y, (x.0 - y.0).hypot(x.1 - y.1)))
+        .min_by(|p, q| p.2.total_cmp(&q.2));
+    let show = |z: (f64, f64)| {
+        // the root finder leaves rounding-level imaginary parts on real roots
+        if z.1.abs() <= 1e-12 * z.0.abs().max(1.0) {
+            format!("{}", z.0)
+        } else {
+            format!("{}{:+}j", z.0, z.1)
+        }
+    };
+    match closest {
+        Some((x, y, d)) => bad(
+            "b",
+            &format!(
+                "shares (nearly) a root with `a` (the integrator included): a's z = {}, b's z = {} \
+                 ({d:.1e} apart), so the design is ill-conditioned; cancel the common factor \
+                 from both or move one root",
+                show(x),
+                show(y)
+            ),
+        ),
+        None => KernelError(e).into(),
+    }
 }
 
 /// z-plane roots of `c0 + c1 z^-1 + ... + cn z^-n`.
@@ -96,13 +137,14 @@ fn solve_diophantine<'py>(
     f64,
 )> {
     let a = with_integrator("a", poly("a", a)?, integrator)?;
-    let problem = Diophantine::new(a, poly("b", b)?, poly("t", t)?).map_err(KernelError)?;
+    let b = poly("b", b)?;
+    let problem = Diophantine::new(a, b, poly("t", t)?).map_err(|e| design_error(e, &a, &b))?;
     let solution = match order {
         "minimum" => problem.min_order(),
         "high" => problem.high_order(np),
         _ => return Err(bad("order", "must be 'minimum' or 'high'")),
     }
-    .map_err(KernelError)?;
+    .map_err(|e| design_error(e, &a, &b))?;
     Ok((
         coeffs(py, &solution.f),
         coeffs(py, &solution.g),

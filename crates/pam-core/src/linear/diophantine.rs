@@ -41,6 +41,12 @@
 //! than its `A`), and solved by LU with full pivoting. A pivot below
 //! `16 eps` times the largest one means "not coprime" and is reported as
 //! `Inconsistent("b")` rather than returned as a meaningless huge solution.
+//! So is a *nearly* common root, which leaves the pivots regular but the
+//! system so ill-conditioned that the solution does not solve it: `A` with
+//! a root at 0.5 and `B` with one at `0.5 + 1e-13` give `G` of order 1e12
+//! and `|A F + B G - T|` of 4e-4. The solution is accepted only when that
+//! residual is below `sqrt(eps) max|t_i|` (1.5e-8 at `f64`, 3.5e-4 at
+//! `f32`): at least half the digits of `T` are met.
 //!
 //! **High-order family** ([`Diophantine::high_order`], seed 002 eq. 20-23).
 //! Every `F = F0 + B P`, `G = G0 - A P` solves the same equation. For a
@@ -156,7 +162,8 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
     /// `deg F = max(deg B, deg T + 1 - deg A) - 1`.
     ///
     /// Errors: `Inconsistent("b")` if `A` and `B` are not coprime (to
-    /// working precision); `NonFinite("f" | "g")` if the solution
+    /// working precision) or so nearly share a root that the solution
+    /// misses `T` (module docs); `NonFinite("f" | "g")` if the solution
     /// overflowed.
     pub fn min_order(&self) -> Result<Solution<T, N>, Error> {
         let na = self.a.degree();
@@ -211,7 +218,13 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         }
         let f = Poly::from_slice(fc.get(..f_len).unwrap_or(&[])).map_err(|e| e.renamed("f"))?;
         let g = Poly::from_slice(gc.get(..na).unwrap_or(&[])).map_err(|e| e.renamed("g"))?;
-        Ok(Solution { f, g })
+        let solution = Solution { f, g };
+        let tolerance = T::default_epsilon().sqrt() * max_abs(self.t.coeffs());
+        let residual = self.residual(&solution);
+        if residual > tolerance || residual.is_nan() {
+            return Err(Error::Inconsistent("b"));
+        }
+        Ok(solution)
     }
 
     /// Seed 002's high-order controller (eq. 20-23) of order `np`:
@@ -493,6 +506,23 @@ pub(crate) mod tests {
                 .iter()
                 .all(|z| crate::linear::poly::c_abs(*z) < 0.05));
         }
+    }
+
+    #[test]
+    fn a_nearly_common_root_is_rejected() {
+        // A's root 0.5 and B's 0.5 + 1e-13: the pivots stay regular, G
+        // comes out of order 1e12 and A F + B G misses T by 4e-4
+        let a = Poly::<f64, 8>::from_roots(&[(0.5, 0.0), (0.3, 0.0)]).unwrap();
+        let b = Poly::from_slice(&[0.0, 1.0, -(0.5 + 1e-13)]).unwrap();
+        let t = Poly::from_roots(&[(0.2, 0.0), (0.1, 0.0), (0.05, 0.0)]).unwrap();
+        let d = Diophantine::new(a, b, t).unwrap();
+        assert_eq!(d.min_order(), Err(Error::Inconsistent("b")));
+        assert_eq!(d.high_order(2), Err(Error::Inconsistent("b")));
+        // 1e-3 apart the problem is well posed and solved to rounding
+        let b = Poly::from_slice(&[0.0, 1.0, -0.501]).unwrap();
+        let d = Diophantine::new(a, b, t).unwrap();
+        let s = d.min_order().unwrap();
+        assert!(d.residual(&s) < 1e-12, "{}", d.residual(&s));
     }
 
     #[test]

@@ -8,7 +8,7 @@ use pam_core::presets::seed002::Seed002Adaptive;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::linear::{coeffs, poly, N};
+use crate::linear::{coeffs, design_error, poly, with_integrator, N};
 use crate::{bad, KernelError};
 
 /// Polynomial capacity of seed 002's adaptive loop (its `Seed002Adaptive` alias).
@@ -64,7 +64,10 @@ impl PyRstController {
                 RstLaw::with_demand_filter(&a, &b, &t, &filter, order, integrator)
             }
         }
-        .map_err(KernelError)?;
+        .map_err(|e| match with_integrator("a", a, integrator) {
+            Ok(a_r) => design_error(e, &a_r, &b),
+            Err(other) => other,
+        })?;
         let config = RstConfig::builder(ts, law)
             .limits(u_min, u_max)
             .build()
