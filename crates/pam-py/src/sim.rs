@@ -22,6 +22,7 @@ use pam_core::sim::sensors::{SensorConfig, Sensors};
 use pam_core::sim::setpoint::Reference;
 use pam_core::sim::setpoint::Setpoint;
 use pam_core::sim::setpoint::{JointTarget, JointTrajectory, SampledTrajectory};
+use pam_core::sim::simulator::max_plant_dt;
 use pam_core::sim::{Recorded, Simulated, Simulator, Trace};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -117,6 +118,40 @@ impl<const N: usize> PlantChange<(usize, Wrench<f64>)> for Arm<f64, N> {
     }
 }
 
+/// A simulator for `plant`, its `plant_dt` checked against the plant's
+/// fastest lag with the numbers in the message.
+fn simulator<P: Simulated<f64>, S: SensorModel<P::Readings>>(
+    plant: P,
+    sensors: S,
+    plant_dt: f64,
+) -> PyResult<Simulator<f64, P, S>> {
+    let max = max_plant_dt(&plant);
+    Simulator::new(plant, sensors, plant_dt).map_err(|e| match (e, max) {
+        (pam_core::Error::OutOfRange("plant_dt"), Some(max)) if plant_dt > max => bad(
+            "plant_dt",
+            &format!(
+                "is {plant_dt:.3e} s, above {max:.3e} s: RK4 is unstable beyond {} times the \
+                 plant's fastest time constant ({:.3e} s, a valve spool's or a motor's lag)",
+                pam_core::sim::integrate::RK4_STABLE_STEP,
+                max / pam_core::sim::integrate::RK4_STABLE_STEP
+            ),
+        ),
+        (e, _) => KernelError(e).into(),
+    })
+}
+
+/// A run's kernel error, a diverging plant named as such.
+fn run_error(e: KernelError) -> PyErr {
+    match e.0 {
+        pam_core::Error::NonFinite("plant_state") => bad(
+            "plant_dt",
+            "is too coarse for this plant: its state diverged to NaN/infinity during the run \
+             (RK4 does not resolve its fastest dynamics, e.g. very stiff stops); lower plant_dt",
+        ),
+        _ => e.into(),
+    }
+}
+
 /// Runs `control` on `sim` from `state` for `ticks` ticks with the GIL
 /// released, keeping every `every`-th tick; returns the trace as a dict of
 /// SI arrays by signal name: shape `(rows,)` for a scalar signal, `(rows,
@@ -158,7 +193,8 @@ where
         }
         sim.run_from(control, reference, state, &mut trace, first, ticks - first)?;
         Ok(())
-    })?;
+    })
+    .map_err(run_error)?;
     let out = PyDict::new(py);
     let mut offset = 0;
     for signal in layout.signals() {
@@ -294,7 +330,7 @@ fn simulate<'py>(
         }
     };
     let scenario = Scenario {
-        sim: Simulator::new(rig.inner, sensors, plant_dt).map_err(KernelError)?,
+        sim: simulator(rig.inner, sensors, plant_dt)?,
         setpoint: sp,
         start,
         ticks: ticks.round().max(1.0) as usize,
@@ -712,7 +748,7 @@ where
         })?;
         changes.push(((time / config.ts).ceil() as usize, (site, wrench)));
     }
-    let mut sim = Simulator::new(*arm, sensors, run.plant_dt).map_err(KernelError)?;
+    let mut sim = simulator(*arm, sensors, run.plant_dt)?;
     let out = run_traced(
         py,
         &mut sim,

@@ -423,6 +423,18 @@ impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
     fn after_step(&mut self, state: &ArmState<T, N>) {
         self.advance_hysteresis(state);
     }
+    /// The fastest of the muscle valves' spool lags and the motors' torque
+    /// lags.
+    fn fastest_time_constant(&self) -> Option<T> {
+        self.joints
+            .iter()
+            .filter_map(|j| match &j.actuator {
+                JointActuator::Muscle(m) => Some(m.config().valve.spool_time_constant),
+                JointActuator::Motor(m) => Some(m.config().time_constant),
+                JointActuator::Passive => None,
+            })
+            .reduce(|a, b| a.min(b))
+    }
 }
 
 #[cfg(test)]

@@ -506,6 +506,10 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Simulated<T> for Rig<T, M,
     fn after_step(&mut self, state: &RigState<T>) {
         self.advance_hysteresis(state);
     }
+    /// The valves' spool lag (seed 000's MPYE: 2.5 ms).
+    fn fastest_time_constant(&self) -> Option<T> {
+        Some(self.config().valve.spool_time_constant)
+    }
 }
 
 #[cfg(test)]

@@ -14,6 +14,14 @@ pub trait Plant<T: Real> {
     fn derivatives(&self, state: &Self::State, input: &Self::Input) -> Self::State;
 }
 
+/// The largest `dt / tau` at which RK4 integrates a first-order lag of
+/// time constant `tau` stably: its stability interval on the negative real
+/// axis ends at `dt / tau = 2.785` (Hairer & Wanner, *Solving Ordinary
+/// Differential Equations II*, section IV.2, the stability domain of the
+/// classical 4th-order method); 2.5 keeps a margin. A plant faster than
+/// this at its `plant_dt` diverges to NaN within a few steps.
+pub const RK4_STABLE_STEP: f64 = 2.5;
+
 /// One classical fourth-order Runge-Kutta step of `dt` seconds with the
 /// input held (zero-order hold):
 /// `x+ = x + dt/6 (k1 + 2 k2 + 2 k3 + k4)`.

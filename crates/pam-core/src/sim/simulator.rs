@@ -8,11 +8,17 @@
 //! them, the next set-point, the loop's command, the trace row (if the tick
 //! is kept), then the plant held at that command for `Ts / plant_dt` RK4
 //! steps, each followed by [`Simulated::after_step`] (hysteresis commits).
+//!
+//! A `plant_dt` that RK4 cannot integrate stably at the plant's fastest
+//! time constant ([`Simulated::fastest_time_constant`],
+//! [`RK4_STABLE_STEP`]) is refused up front; a state that goes non-finite
+//! all the same ends the run with `NonFinite("plant_state")`: the plant
+//! diverged, which no loop should see as a sensor fault.
 
 use crate::error::{positive, Error};
 use crate::pipeline::{Drives, Loop, Readings};
 use crate::real::{Finite, Real};
-use crate::sim::integrate::{rk4_step, Plant};
+use crate::sim::integrate::{rk4_step, Plant, RK4_STABLE_STEP};
 use crate::sim::sensors::SensorModel;
 use crate::sim::setpoint::Reference;
 use crate::sim::trace::{Layout, Recorded, Row, Signal, Trace, TIME};
@@ -34,6 +40,20 @@ pub trait Simulated<T: Real>: Plant<T> {
     /// Called after every integration step: commits memory that the
     /// derivatives read but never change (hysteresis slide positions).
     fn after_step(&mut self, _state: &Self::State) {}
+    /// The plant's fastest first-order time constant (s) that the
+    /// integrator must resolve (a valve's spool, a motor's torque lag), if
+    /// it has one.
+    fn fastest_time_constant(&self) -> Option<T> {
+        None
+    }
+}
+
+/// The largest `plant_dt` RK4 integrates `plant` stably at:
+/// [`RK4_STABLE_STEP`] times its fastest time constant.
+pub fn max_plant_dt<T: Real, P: Simulated<T>>(plant: &P) -> Option<T> {
+    plant
+        .fastest_time_constant()
+        .map(|tau| T::lit(RK4_STABLE_STEP) * tau)
 }
 
 /// A plant with its sensors, integrated at `plant_dt`.
@@ -60,11 +80,17 @@ pub const MAX_SUBSTEPS: usize = 10_000;
 
 impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
     /// A simulator stepping the plant every `plant_dt` seconds.
+    ///
+    /// Errors: `OutOfRange("plant_dt")` beyond [`max_plant_dt`].
     pub fn new(plant: P, sensors: S, plant_dt: T) -> Result<Self, Error> {
+        let plant_dt = positive("plant_dt", plant_dt)?;
+        if max_plant_dt(&plant).is_some_and(|max| plant_dt > max) {
+            return Err(Error::OutOfRange("plant_dt"));
+        }
         Ok(Self {
             plant,
             sensors,
-            plant_dt: positive("plant_dt", plant_dt)?,
+            plant_dt,
             fresh: true,
         })
     }
@@ -203,6 +229,9 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
             for _ in 0..substeps {
                 *state = rk4_step(&self.plant, state, &input, self.plant_dt);
                 self.plant.after_step(state);
+            }
+            if !state.all_finite() {
+                return Err(Error::NonFinite("plant_state"));
             }
         }
         Ok(())
@@ -350,5 +379,44 @@ mod tests {
                 .substeps(0.002),
             Err(Error::OutOfRange("plant_dt"))
         );
+    }
+
+    #[test]
+    fn a_plant_dt_rk4_cannot_resolve_is_refused_and_a_divergence_is_named() {
+        // a 30 us spool at 0.1 ms: dt / tau = 3.3, beyond RK4's 2.785
+        let mut cfg = RigConfig::seed000(3.0).unwrap();
+        cfg.valve.spool_time_constant = 3e-5;
+        let fast = Seed000Rig::new(cfg).unwrap();
+        let sensors = || Sensors::new(SensorConfig::seed000()).unwrap();
+        assert_eq!(max_plant_dt(&fast), Some(2.5 * 3e-5));
+        assert_eq!(
+            Simulator::new(fast, sensors(), 1e-4).err(),
+            Some(Error::OutOfRange("plant_dt"))
+        );
+        assert!(Simulator::new(fast, sensors(), 5e-5).is_ok());
+        // stops stiffer than RK4 at 0.1 ms resolves: the run ends with the
+        // plant named, not a NaN reading handed to the loop
+        let mut cfg = RigConfig::seed000(3.0).unwrap();
+        cfg.stops.stiffness = 1e13;
+        cfg.stops.damping = 0.0;
+        cfg.stops.lower = 40f64.to_radians();
+        let stiff = Seed000Rig::new(cfg).unwrap();
+        let mut sim = Simulator::new(stiff, sensors(), 1e-4).unwrap();
+        let mut control = CascadeConfig::seed000().build().unwrap();
+        let start = 30f64.to_radians();
+        let (mut x, dp) = sim.plant().equilibrium(start, 3e5).unwrap();
+        control.preset_pressure_difference(dp).unwrap();
+        let mut sp: Setpoint<f64, 1> = Setpoint::new(start, 0.002)
+            .unwrap()
+            .then_at(0.1, 50f64.to_radians())
+            .unwrap();
+        let layout = sim.layout(&control, &sp);
+        let mut data = vec![0.0; layout.width() * 750];
+        let mut trace = Trace::new(&mut data, layout, 1).unwrap();
+        assert_eq!(
+            sim.run(&mut control, &mut sp, &mut x, &mut trace, 750),
+            Err(Error::NonFinite("plant_state"))
+        );
+        assert_eq!(control.fault(), None);
     }
 }
