@@ -6,7 +6,7 @@
 with P the gauge pressure in bar and q the contraction, by linear least
 squares on the points with F > 0 (a zero force in the map means the muscle
 was slack). The data are Martens & Boblan (2017), Appendix A1, shipped as
-``dmsp20_300_force_map.csv`` in the project's shared data folder.
+``data/dmsp20_300_force_map.csv`` in this repository.
 
 Usage: python scripts/fit_force_map.py [path/to/dmsp20_300_force_map.csv]
 Prints the coefficients in the form of ``DMSP20_FORCE`` in
@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-#: Where the shared data folder sits relative to a checkout.
-DEFAULT_CSV = Path(__file__).resolve().parents[2] / "shared" / "data" / "dmsp20_300_force_map.csv"
+#: The force map, shipped in the repository's data folder.
+DEFAULT_CSV = Path(__file__).resolve().parents[1] / "data" / "dmsp20_300_force_map.csv"
 
 
 @dataclass(frozen=True)

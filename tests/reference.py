@@ -1,6 +1,6 @@
 """Independent numpy reference implementations of the pam kernel's models.
 
-Written from the equations (SPEC §3, seed 000 eq. 2-3, 7, 8-15, the
+Written from the equations (gap fill, docs/model.md, seed 000 eq. 2-3, 7, 8-15, the
 Maxwell-slip hysteresis model, and the equations stated in the doc comments
 of ``crates/pam-core`` and in ``docs/model.md``), not from the
 Rust code's structure. This module does not import ``pam``: the tests feed it
@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 # ---------------------------------------------------------------------------
-# Constants (SPEC §3)
+# Constants (gap fill, docs/model.md)
 
 PA_PER_BAR = 1.0e5
 DEG_PER_RAD = 180.0 / math.pi
@@ -114,7 +114,7 @@ def muscle_volume_slope(q, rest_length=0.2, rest_diameter=0.020, braid_angle_deg
 
 
 # ---------------------------------------------------------------------------
-# Muscle hysteresis: Maxwell-slip elements (SPEC §3; docs/model.md)
+# Muscle hysteresis: Maxwell-slip elements (docs/model.md)
 
 #: Seed 000 default elements: break-away forces W_i (N), 40 N in total, and
 #: break-away displacements W_i / k_i (m) of muscle length.
@@ -300,7 +300,7 @@ def run_pid(config: dict, setpoints, measurements) -> np.ndarray:
 
 
 def default_rig_params(**overrides) -> dict:
-    """The seed 000 rig as SPEC §3 and the kernel's documentation give it,
+    """The seed 000 rig as docs/model.md and the kernel's documentation give it,
     in this module's own names (SI units). ``overrides`` replace entries."""
     p = dict(
         # arm, eq. (10)-(11), (15); seed 000 section 2

@@ -1,7 +1,7 @@
 """Bad input on the public API: named ``PamError`` (a ``ValueError``) for
 rejected parameters, the safe command for bad readings, and a Hypothesis
 fuzz showing that arbitrary floats give a result or a ``ValueError``, never
-another exception and never a crash (SPEC §6)."""
+another exception and never a crash (docs/architecture.md)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """The kernel's DMSP-20 force coefficients are the least-squares fit of
-seed 000 eq. (2)-(3) to the measured force map (SPEC §3 check values)."""
+seed 000 eq. (2)-(3) to the measured force map (gap-fill check values, docs/model.md)."""
 
 from __future__ import annotations
 
@@ -29,10 +29,7 @@ fit_force_map = _fit_module()
 
 @pytest.fixture(scope="module")
 def force_map() -> np.ndarray:
-    path = fit_force_map.DEFAULT_CSV
-    if not path.exists():
-        pytest.skip(f"shared force map not found at {path} (the shared/ folder beside the checkout)")
-    return fit_force_map.load(path)
+    return fit_force_map.load(fit_force_map.DEFAULT_CSV)
 
 
 def test_kernel_coefficients_are_the_fit(force_map: np.ndarray) -> None:
@@ -46,7 +43,7 @@ def test_fit_quality_matches_spec(force_map: np.ndarray) -> None:
     assert f.points == 60
     assert f.rms == pytest.approx(3.0, abs=0.05)
     assert f.max_error == pytest.approx(8.5, abs=0.05)
-    # SPEC §3 check values for the pressure gain.
+    # gap-fill check values, docs/model.md for the pressure gain.
     np.testing.assert_allclose(f.d, [261.96, -990.59, 633.07], atol=0.05)
 
 

@@ -1,4 +1,4 @@
-"""Muscle hysteresis (Maxwell-slip, SPEC §3): the kernel's elements, driven
+"""Muscle hysteresis (Maxwell-slip, gap fill, docs/model.md): the kernel's elements, driven
 through ``pam.Rig``, against the numpy reference :class:`reference.MaxwellSlipRef`
 on random displacement histories, and the reference's own loop properties."""
 

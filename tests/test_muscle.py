@@ -32,7 +32,7 @@ def force_ref(p, q):
 
 def test_coefficients_are_the_fitted_ones():
     """The kernel publishes 3 + 5 finite coefficients; they are the
-    least-squares fit whose SPEC check value is quoted to 2 decimals: the
+    least-squares fit whose gap-fill check value is quoted to 2 decimals: the
     two coefficient sets give the same force within 0.1 N over the valid
     range (the quartic's coefficients are ill-conditioned individually)."""
     assert len(D) == 3 and len(PHI) == 5
@@ -94,7 +94,7 @@ def test_volume_matches_reference(data):
 
 
 def test_volume_check_values():
-    """SPEC §3: about 63 cm^3 at q = 0 and 112 cm^3 at q = 0.2 (L0 = 200 mm)."""
+    """gap fill, docs/model.md: about 63 cm^3 at q = 0 and 112 cm^3 at q = 0.2 (L0 = 200 mm)."""
     v = pam.muscle_volume([0.0, 0.2]) * 1e6
     assert v[0] == pytest.approx(63.0, abs=1.0)
     assert v[1] == pytest.approx(112.0, abs=1.0)

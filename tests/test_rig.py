@@ -84,7 +84,7 @@ def assert_derivatives_close(got, want):
 
 
 def test_parameters_keys_and_seed000_defaults():
-    """Every number the binding reports is the SPEC §3 / docs default the
+    """Every number the binding reports is the docs/model.md default the
     reference was written with (a drift in either shows up here)."""
     p = pam.Rig().parameters()
     mine = ref.default_rig_params()
@@ -95,7 +95,7 @@ def test_parameters_keys_and_seed000_defaults():
             assert mapped[k] is v, k
         else:
             assert mapped[k] == pytest.approx(v, rel=1e-12), k
-    # hysteresis on by default, a 40 N band (SPEC §3: +/- 30-45 N)
+    # hysteresis on by default, a 40 N band (gap fill, docs/model.md: +/- 30-45 N)
     assert mine["hysteresis"] and p["hysteresis_band"] == pytest.approx(40.0, rel=1e-12)
     assert p["linearise_above_ratio"] == ref.LINEAR_RATIO
     assert p["inertia"] == pytest.approx(ref.RigRef(mine, pam.DMSP20_FORCE_D, pam.DMSP20_FORCE_PHI).inertia, rel=1e-14)

@@ -98,7 +98,7 @@ def test_continuous_at_the_critical_ratio(p_from, b):
 
 
 def test_nominal_flow_and_zero_cases():
-    """SPEC §3: about 700 l/min (ANR) at 6 bar gauge in with a 1 bar drop."""
+    """gap fill, docs/model.md: about 700 l/min (ANR) at 6 bar gauge in with a 1 bar drop."""
     q_anr = kernel(7e5, 6e5)[0] / ref.RHO0 * 60_000.0
     assert q_anr == pytest.approx(700.0, abs=40.0)
     assert kernel(5e5, 5e5)[0] == 0.0

@@ -18,7 +18,7 @@ from pam.tuning import SimplexResult, iste, nelder_mead
 
 FloatArray = NDArray[np.float64]
 
-#: Sample time (s): not given by the paper; 10 ms chosen (SPEC §3).
+#: Sample time (s): not given by the paper; 10 ms chosen (gap fill, docs/model.md).
 TS = 0.01
 #: Step size of the Fig. 4 test (rad), both directions from rest at 0.
 STEP_RAD = 0.3

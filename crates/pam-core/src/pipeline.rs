@@ -7,7 +7,7 @@
 //! joins two stages at compile time, and the compiler checks that the first
 //! one's output type is the second one's input type; there is no `dyn`.
 //! [`ControlLoop`] wraps a complete chain with the safety gate every
-//! actuator-facing loop needs (seed-independent, SPEC §6).
+//! actuator-facing loop needs (seed-independent, docs/architecture.md).
 //!
 //! The readings are a type parameter: [`Measurements`] for the 1-DoF rig of
 //! seed 000 (the default, so its stages write `Stage<T>`), the per-joint

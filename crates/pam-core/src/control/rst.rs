@@ -597,7 +597,7 @@ mod tests {
         P::from_roots(&[(T::lit(0.3), T::lit(0.05)), (T::lit(0.3), T::lit(-0.05))]).unwrap()
     }
 
-    /// 6 Hz at the 10 ms sample time chosen for seed 001 (SPEC section 3).
+    /// 6 Hz at the 10 ms sample time chosen for seed 001 (a gap fill, docs/model.md).
     const TS001: f64 = 0.01;
 
     fn seed001_laws<T: Real>(integrator: bool) -> (RstLaw<T, 12>, RstLaw<T, 12>) {

@@ -41,7 +41,7 @@
 //! * **Stops** at 0 and 120 deg: one-sided spring-dampers, 500 N m/rad and
 //!   10 N m s/rad.
 //! * **Valve:** the ISO 6358 orifice of [`crate::plant::pneumatics`], fully open
-//!   to one side (SPEC §3: "seed 002's PWM on/off valve is the same orifice
+//!   to one side (gap fill, docs/model.md: "seed 002's PWM on/off valve is the same orifice
 //!   fully open or closed"), `C = 7e-10 m^3/(s Pa)` (about 25 l/min ANR at
 //!   6 bar, a small piezo valve), `b = 0.3`. `C` is chosen so that after a
 //!   small duty step at mid range the reading reaches 63 % of its change in

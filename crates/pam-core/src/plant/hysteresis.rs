@@ -1,6 +1,6 @@
 //! Rate-independent muscle hysteresis: a Maxwell-slip element.
 //!
-//! SPEC §3 ("Hysteresis") asks for a rate-independent hysteresis element on
+//! A gap fill (docs/model.md, "Hysteresis") asks for a rate-independent hysteresis element on
 //! the muscle force, because seed 000 names the missing hysteresis as the
 //! reason its pressure-based torque estimate (static force model, eq. 2-4)
 //! is wrong in free motion. The model used here is the Maxwell-slip model

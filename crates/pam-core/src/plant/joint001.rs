@@ -21,7 +21,7 @@
 //!
 //! # What we chose
 //!
-//! * **Sample time 10 ms** (SPEC §3: the paper gives none).
+//! * **Sample time 10 ms** (gap fill, docs/model.md: the paper gives none).
 //! * **Geometry** (Fig. 3 has no dimensions; engineering estimates): the
 //!   cylinder is pinned to link 2 at `d = 0.30 m` from joint 3 and to link 3
 //!   at `r = 0.10 m`; the angle at the joint between the two pins is

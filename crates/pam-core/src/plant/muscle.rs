@@ -114,7 +114,7 @@ pub struct Dmsp20<T> {
 /// DMSP-20 rest diameter (m): the "20" of its type name.
 pub const DMSP20_REST_DIAMETER: f64 = 0.020;
 /// DMSP-20 rest braid angle (deg), chosen so that the braid model gives
-/// about 63 cm^3 at q = 0 and 112 cm^3 at q = 0.2 for 200 mm (SPEC §3).
+/// about 63 cm^3 at q = 0 and 112 cm^3 at q = 0.2 for 200 mm (gap fill, docs/model.md).
 pub const DMSP20_BRAID_ANGLE_DEG: f64 = 28.5;
 
 /// Contraction range the force polynomial is evaluated on; outside it `q`
@@ -124,7 +124,7 @@ pub const FORCE_FIT_CONTRACTION_MAX: f64 = 0.25;
 
 impl<T: Real> Dmsp20<T> {
     /// A DMSP-20 of active length `rest_length` (m) with the fitted force
-    /// coefficients, 20 mm diameter and a 28.5 deg rest braid angle (SPEC §3:
+    /// coefficients, 20 mm diameter and a 28.5 deg rest braid angle (gap fill, docs/model.md:
     /// about 63 cm^3 at q = 0 and 112 cm^3 at q = 0.2 for 200 mm).
     pub fn new(rest_length: T) -> Result<Self, Error> {
         Self::with_coefficients(

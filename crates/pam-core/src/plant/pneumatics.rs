@@ -276,7 +276,7 @@ pub struct Pneumatics<T> {
 
 impl<T: Real> Pneumatics<T> {
     /// R = 287.05 J/(kg K), T = 293.15 K, k = 1.2 (between the isothermal
-    /// and adiabatic limits, SPEC §3), 7 bar absolute supply, 1.013 bar
+    /// and adiabatic limits, gap fill, docs/model.md), 7 bar absolute supply, 1.013 bar
     /// atmosphere, 10 cm^3 dead volume.
     pub fn standard() -> Self {
         Self {

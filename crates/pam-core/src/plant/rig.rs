@@ -10,7 +10,7 @@
 //! State `[theta (rad), omega (rad/s), p_up, p_down (absolute Pa),
 //! spool_up, spool_down (-1..1)]`; input: the two valve voltages.
 //!
-//! Optional muscle hysteresis (SPEC §3; [`RigConfig::hysteresis`]): one
+//! Optional muscle hysteresis (gap fill, docs/model.md; [`RigConfig::hysteresis`]): one
 //! Maxwell-slip element per muscle (hysteresis.rs), driven by the muscle's
 //! elongation `x = -L0 q` (m). Its slide positions are state too, but not
 //! part of the ODE state: they live in the [`Rig`], stay frozen while
@@ -48,7 +48,7 @@ pub trait JointGeometry<T: Real> {
     fn lifting_torque(&self, angle: T, force: MusclePair<T>) -> T;
 }
 
-/// Pulley form of the lever (seed 003; SPEC §3): each muscle pulls a
+/// Pulley form of the lever (seed 003; gap fill, docs/model.md): each muscle pulls a
 /// cable on a pulley of radius `r`, so `q_up = q0 - r (theta - theta_c)/L0`,
 /// `q_down = q0 + r (theta - theta_c)/L0` and `tau = r (F_up - F_down)`.
 /// Chosen over seed 000's `L(alpha, beta)` formula, which its Figure 2 does

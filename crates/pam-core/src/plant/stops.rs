@@ -1,5 +1,5 @@
 //! Limit stops: stiff one-sided spring-dampers at the ends of a joint's
-//! travel (SPEC §2: contact with a stop is a stiff spring-damper). The push
+//! travel (docs/model.md: contact with a stop is a stiff spring-damper). The push
 //! of a stop only ever pushes back, `max(k depth +/- c v, 0)`, so a stop
 //! never pulls a joint that is leaving it.
 

@@ -66,7 +66,7 @@ pub const SEED000_FORCE_LEVER: f64 = 0.367;
 pub const SEED000_ELEMENTS: usize = 4;
 
 /// Break-away forces `W_i` (N) of the seed 000 default, 40 N in total
-/// (SPEC §3: a band of about +/- 30-45 N for a 20 mm muscle, 3-6 % of its
+/// (gap fill, docs/model.md: a band of about +/- 30-45 N for a 20 mm muscle, 3-6 % of its
 /// maximum force), proportional to the break-away displacements so that
 /// all four elements have the same stiffness, 14.3 kN/m.
 pub const SEED000_BREAK_AWAY: [f64; SEED000_ELEMENTS] = [4.0, 8.0, 12.0, 16.0];

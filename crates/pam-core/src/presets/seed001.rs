@@ -17,7 +17,7 @@ use crate::real::Real;
 /// potentiometers are "susceptible to noise".
 pub const SEED001_MEASUREMENT_NOISE: f64 = 0.002;
 
-/// Seed 001 gives no sample time; SPEC §3 asks us to choose one: 10 ms.
+/// Seed 001 gives no sample time; a gap fill chooses one: 10 ms.
 pub const SEED001_SAMPLE_TIME: f64 = 0.010;
 
 /// Seed 001 eq. (1): `a1, a2` of `1 - 1.76 z^-1 + 0.76 z^-2`.

@@ -74,7 +74,7 @@ fn valve_mass_flow<'py>(
 
 /// The seed 000 rig.
 ///
-/// Muscle hysteresis (a Maxwell-slip element per muscle, SPEC §3) is on by
+/// Muscle hysteresis (a Maxwell-slip element per muscle, gap fill, docs/model.md) is on by
 /// default (`hysteresis=True`, band `hysteresis_band_n` = 40 N); `False`
 /// gives the static force model of eq. (2)-(3) alone. The elements have
 /// memory: a new rig has them unloaded at mid-range (35 deg by default).
