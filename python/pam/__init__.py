@@ -20,6 +20,7 @@ from pam._pam import (
     Arm,
     ArxPlant,
     CalibratedTorque,
+    CaldwellMuscle,
     CalibrationLoop,
     CascadeLoop,
     Chain,
@@ -54,7 +55,7 @@ from pam._pam import (
     valve_command_for_flow,
     valve_mass_flow,
 )
-from pam import arms, scenarios, seed000, seed003, urdf
+from pam import arms, scenarios, seed000, seed002_muscle, seed003, urdf
 from pam.run import Run, StepMetrics, simulate
 
 __all__ = [
@@ -68,6 +69,7 @@ __all__ = [
     "Arm",
     "ArxPlant",
     "CalibratedTorque",
+    "CaldwellMuscle",
     "CalibrationLoop",
     "CascadeLoop",
     "Chain",
@@ -102,6 +104,7 @@ __all__ = [
     "scenarios",
     "schedule_weights_deg",
     "seed000",
+    "seed002_muscle",
     "seed003",
     "simulate",
     "urdf",

@@ -4,6 +4,7 @@
 use pyo3::prelude::*;
 
 pub(crate) mod arm;
+mod caldwell;
 pub(crate) mod muscle_pair;
 mod papers;
 pub(crate) mod rig;
@@ -16,6 +17,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     rig::register(m)?;
     arm::register(m)?;
     papers::register(m)?;
+    caldwell::register(m)?;
     valve::register(m)?;
     muscle_pair::register(m)?;
     Ok(())
