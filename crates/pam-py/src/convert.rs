@@ -9,6 +9,28 @@ use pam_core::control::pid::DerivativeOn;
 use pam_core::plant::rig::RigState;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::fmt::Display;
+
+/// The most ticks, samples or periods one call runs or allocates for
+/// (4000 s at 2 ms; a trace of 19 signals of 8 bytes is about 300 MB).
+pub(crate) const MAX_TICKS: usize = 2_000_000;
+
+/// A whole number from Python as a `T` in `min..=max`, or a `PamError`
+/// naming `parameter`, the value and the range. Bindings take integers as
+/// `i128` so that a negative or huge value reaches this check instead of
+/// escaping as an `OverflowError`.
+pub(crate) fn whole<T>(parameter: &'static str, value: i128, min: T, max: T) -> PyResult<T>
+where
+    T: TryFrom<i128> + PartialOrd + Display + Copy,
+{
+    match T::try_from(value) {
+        Ok(v) if min <= v && v <= max => Ok(v),
+        _ => Err(bad(
+            parameter,
+            &format!("must be a whole number from {min} to {max} (got {value})"),
+        )),
+    }
+}
 
 pub(crate) fn state_from(
     parameter: &'static str,

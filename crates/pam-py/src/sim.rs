@@ -3,6 +3,7 @@
 use crate::control::cascade::PyCascadeLoop;
 use crate::control::interaction;
 use crate::control::joint::{AnyJointConfig, PyJointLoop};
+use crate::convert::{whole, MAX_TICKS};
 use crate::plant::arm::{AnyArm, PyArm};
 use crate::plant::PyRig;
 use crate::{bad, fault_name, KResult, KernelError, PA_PER_BAR};
@@ -25,10 +26,6 @@ use pam_core::sim::setpoint::{JointTarget, JointTrajectory, SampledTrajectory};
 use pam_core::sim::{Recorded, Simulated, Simulator, Trace};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-/// Longest run `simulate` allocates for: 2e6 ticks (4000 s at 2 ms) of 19
-/// signals of 8 bytes, about 300 MB.
-const MAX_TICKS: f64 = 2.0e6;
 
 /// Fixed capacity of a Python-built set-point sequence.
 const SETPOINT_CAPACITY: usize = 32;
@@ -62,13 +59,14 @@ impl PySetpoint {
     }
 
     /// The first `n` samples from time zero (degrees).
-    fn values<'py>(&self, py: Python<'py>, n: usize) -> Bound<'py, PyArray1<f64>> {
+    fn values<'py>(&self, py: Python<'py>, n: i128) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = whole("n", n, 0, MAX_TICKS)?;
         let mut s = self.inner;
         s.reset();
-        (0..n)
+        Ok((0..n)
             .map(|_| s.next_value().to_degrees())
             .collect::<Vec<_>>()
-            .into_pyarray(py)
+            .into_pyarray(py))
     }
 }
 
@@ -267,10 +265,12 @@ fn simulate<'py>(
     };
     let ts = cascade.ts;
     let ticks = pam_core::error::positive("duration", duration).map_err(KernelError)? / ts;
-    if ticks > MAX_TICKS {
+    if ticks > MAX_TICKS as f64 {
         return Err(bad(
             "duration",
-            "is too long for one run (more than 2e6 ticks); split it",
+            &format!(
+                "is too long for one run ({duration} s is more than {MAX_TICKS} ticks of {ts} s); split it"
+            ),
         ));
     }
     let sensors = Sensors::new(SensorConfig {
@@ -492,8 +492,11 @@ impl PyJointTrajectory {
                 ))
             }
         };
-        if n as f64 > MAX_TICKS {
-            return Err(bad("position_deg", "is too long (more than 2e6 samples)"));
+        if n > MAX_TICKS {
+            return Err(bad(
+                "position_deg",
+                &format!("is too long ({n} samples, at most {MAX_TICKS})"),
+            ));
         }
         let rows = |name: &'static str,
                     a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>|
@@ -568,10 +571,8 @@ impl PyJointTrajectory {
 
     /// The positions (deg) of the first `n` samples from time zero, shape
     /// `(n, N)`.
-    fn values<'py>(&self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        if n as f64 > MAX_TICKS {
-            return Err(bad("n", "is too large (more than 2e6 samples)"));
-        }
+    fn values<'py>(&self, py: Python<'py>, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = whole("n", n, 0, MAX_TICKS)?;
         let rows = by_joint_count!(self.start.len(), "start_deg", N => self.positions::<N>(n))?;
         if rows.is_empty() {
             return Ok(PyArray2::zeros(py, [0, self.start.len()], false));
@@ -636,10 +637,13 @@ where
     let ticks =
         pam_core::error::positive("duration", run.duration).map_err(KernelError)? / config.ts;
     let width = N as f64 * 16.0;
-    if ticks > MAX_TICKS || ticks * width / run.every as f64 > MAX_TRACE_VALUES {
+    if ticks > MAX_TICKS as f64 || ticks * width / run.every as f64 > MAX_TRACE_VALUES {
         return Err(bad(
             "duration",
-            "is too long for one run (more than 2e6 ticks or 8e7 recorded numbers); split it or raise `every`",
+            &format!(
+                "is too long for one run ({} s: more than {MAX_TICKS} ticks or {MAX_TRACE_VALUES:e} recorded numbers); split it or raise `every`",
+                run.duration
+            ),
         ));
     }
     let start = match &run.initial {
@@ -751,7 +755,7 @@ fn simulate_arm<'py>(
     trajectory: PyRef<'py, PyJointTrajectory>,
     duration: f64,
     plant_dt: f64,
-    every: usize,
+    every: i128,
     cold_start: bool,
     initial_deg: Option<Vec<f64>>,
     mean_pressure_bar: f64,
@@ -761,9 +765,7 @@ fn simulate_arm<'py>(
     seed: u64,
     wrenches: Vec<(f64, i64, Vec<f64>)>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if every == 0 {
-        return Err(bad("every", "must be at least 1"));
-    }
+    let every = whole("every", every, 1, MAX_TICKS)?;
     let mut events = Vec::with_capacity(wrenches.len());
     let mut last = 0.0;
     for (time, site, w) in wrenches {

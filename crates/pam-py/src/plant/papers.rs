@@ -9,6 +9,7 @@ use pam_core::presets::seed001::Seed001Arx;
 use pam_core::presets::seed002::Seed002Arx;
 use pyo3::prelude::*;
 
+use crate::convert::{whole, MAX_TICKS};
 use crate::{bad, KernelError};
 
 const PA_PER_KPA: f64 = 1e3;
@@ -130,8 +131,10 @@ impl PyPwmElbow {
     /// Runs `settle_periods` at `duty`, then returns the mean reading over
     /// `average_periods` more (a point of the Fig. 4 static map).
     #[pyo3(signature = (duty, settle_periods = 400, average_periods = 40))]
-    fn settle(&mut self, duty: f64, settle_periods: usize, average_periods: usize) -> f64 {
-        self.inner.settle(duty, settle_periods, average_periods)
+    fn settle(&mut self, duty: f64, settle_periods: i128, average_periods: i128) -> PyResult<f64> {
+        let settle_periods = whole("settle_periods", settle_periods, 0, MAX_TICKS)?;
+        let average_periods = whole("average_periods", average_periods, 0, MAX_TICKS)?;
+        Ok(self.inner.settle(duty, settle_periods, average_periods))
     }
 
     /// Changes the supply pressure (kPa gauge) without touching the state.
