@@ -523,7 +523,7 @@ def test_fuzz_simulate(duration, dt, initial, noise, tip, pulses, seed):
         pam.simulate, rig, pam.CascadeLoop(), pam.Setpoint(30.0, slope_deg_s=20.0, steps=[(0.005, 32.0)]),
         duration=duration, plant_dt=dt, initial_angle_deg=initial, pressure_noise_bar=noise,
         encoder_pulses_per_turn=pulses, seed=seed,
-        allowed={"duration", "plant_dt", "initial_angle_deg", "pressure_noise_bar"},
+        allowed={"duration", "plant_dt", "initial_angle_deg", "pressure_noise_bar", "tip_mass"},
     )
     if out is not None:
         assert np.all(np.isfinite(out["valve_up"])) and np.all(np.isfinite(out["valve_down"]))

@@ -55,3 +55,41 @@ def test_simulate_arm_every_is_bounded(every):
         "every", pam.simulate, arm, loop, pam.JointTrajectory(pose), duration=0.01, every=every
     )
     assert f"from 1 to {MAX_TICKS}" in str(err)
+
+
+# ---------------------------------------------------------------------------
+# 2. a load the muscles cannot hold is blamed on the load, not on an
+#    initial_angle_deg the user never passed
+
+
+def test_unholdable_tip_mass_is_named_with_the_set_point_start():
+    err = raises_named(
+        "tip_mass", pam.simulate, pam.Rig(tip_mass=10.0), pam.CascadeLoop(), pam.Setpoint(30.0), duration=1.0
+    )
+    message = str(err)
+    assert "cannot hold a 10 kg tip at 30 deg (the start of the set-point)" in message
+    assert "lower tip_mass" in message and "mean_pressure_bar" in message
+    assert "initial_angle_deg" not in message
+
+
+def test_unholdable_tip_mass_names_initial_angle_deg_when_given():
+    err = raises_named(
+        "tip_mass",
+        pam.simulate,
+        pam.Rig(tip_mass=10.0),
+        pam.CascadeLoop(),
+        pam.Setpoint(20.0),
+        duration=1.0,
+        initial_angle_deg=30.0,
+    )
+    assert "at 30 deg (initial_angle_deg)" in str(err)
+
+
+def test_a_start_beyond_the_stops_names_what_set_it():
+    err = raises_named("setpoint", pam.simulate, pam.Rig(), pam.CascadeLoop(), pam.Setpoint(80.0), duration=0.1)
+    assert "80 deg (the start of the set-point), outside the stops (5 to 65 deg)" in str(err)
+    err = raises_named(
+        "initial_angle_deg", pam.simulate, pam.Rig(), pam.CascadeLoop(), pam.Setpoint(30.0),
+        duration=0.1, initial_angle_deg=80.0,
+    )
+    assert "outside the stops" in str(err)

@@ -15,6 +15,7 @@ use pam_core::dynamics::MAX_JOINTS;
 use pam_core::pipeline::Loop;
 use pam_core::pipeline::{Actuation, Drives, Measurements, Wrench};
 use pam_core::plant::arm::{Arm, JointActuator};
+use pam_core::plant::rig::RigState;
 use pam_core::presets::seed000::Seed000Rig;
 use pam_core::real::Finite;
 use pam_core::sim::sensors::SensorModel;
@@ -185,6 +186,8 @@ struct Scenario {
     sim: Simulator<f64, Seed000Rig<f64>, Sensors<f64>>,
     setpoint: Setpoint<f64, SETPOINT_CAPACITY>,
     start: f64,
+    /// What set `start`: "initial_angle_deg", or "setpoint" (its first value).
+    start_from: &'static str,
     ticks: usize,
 }
 
@@ -197,11 +200,7 @@ impl Scenario {
         control: &mut L,
         mean_pressure_bar: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (mut state, dp) = self
-            .sim
-            .plant()
-            .equilibrium(self.start, mean_pressure_bar * PA_PER_BAR)
-            .map_err(|e| KernelError(e.renamed("initial_angle_deg")))?;
+        let (mut state, dp) = self.equilibrium(mean_pressure_bar)?;
         control.preset(dp).map_err(KernelError)?;
         let out = run_traced(
             py,
@@ -215,6 +214,47 @@ impl Scenario {
         )?;
         out.set_item("fault", control.fault().map(fault_name))?;
         Ok(out)
+    }
+
+    /// The rest state at the start and its pressure difference, or why
+    /// there is none: a start beyond the stops, or a load the muscles
+    /// cannot hold there at the loop's mean pressure.
+    fn equilibrium(&self, mean_pressure_bar: f64) -> PyResult<(RigState<f64>, f64)> {
+        let config = self.sim.plant().config();
+        let (upper, lower) = (config.stops.upper, config.stops.lower);
+        // degrees to a micro-degree, so 30 deg reads "30"
+        let deg = |rad: f64| (rad.to_degrees() * 1e6).round() / 1e6;
+        let start_deg = deg(self.start);
+        let origin = match self.start_from {
+            "setpoint" => "the start of the set-point",
+            _ => "initial_angle_deg",
+        };
+        pam_core::error::finite(self.start_from, self.start).map_err(KernelError)?;
+        if !(upper..=lower).contains(&self.start) {
+            return Err(bad(
+                self.start_from,
+                &format!(
+                    "starts at {start_deg} deg ({origin}), outside the stops ({} to {} deg)",
+                    deg(upper),
+                    deg(lower)
+                ),
+            ));
+        }
+        self.sim
+            .plant()
+            .equilibrium(self.start, mean_pressure_bar * PA_PER_BAR)
+            .map_err(|e| match e {
+                pam_core::Error::OutOfRange(_) => bad(
+                    "tip_mass",
+                    &format!(
+                        "is too heavy: the muscles cannot hold a {} kg tip at {start_deg} deg ({origin}) \
+                         around the loop's mean pressure of {mean_pressure_bar} bar: lower tip_mass, \
+                         start elsewhere or raise the loop's mean_pressure_bar",
+                        config.arm.tip_mass
+                    ),
+                ),
+                other => KernelError(other).into(),
+            })
     }
 }
 
@@ -286,17 +326,18 @@ fn simulate<'py>(
     })?;
     let mut sp = setpoint.inner;
     sp.reset();
-    let start = match initial_angle_deg {
-        Some(deg) => deg.to_radians(),
+    let (start, start_from) = match initial_angle_deg {
+        Some(deg) => (deg.to_radians(), "initial_angle_deg"),
         None => {
             let mut probe = sp;
-            probe.next_value()
+            (probe.next_value(), "setpoint")
         }
     };
     let scenario = Scenario {
         sim: Simulator::new(rig.inner, sensors, plant_dt).map_err(KernelError)?,
         setpoint: sp,
         start,
+        start_from,
         ticks: ticks.round().max(1.0) as usize,
     };
     let p0 = cascade.mean_pressure_bar;
