@@ -93,3 +93,63 @@ def test_a_start_beyond_the_stops_names_what_set_it():
         duration=0.1, initial_angle_deg=80.0,
     )
     assert "outside the stops" in str(err)
+
+
+# ---------------------------------------------------------------------------
+# 3. bad integers and fixed-length tuples are PamErrors naming the keyword,
+#    with the value and the allowed range (they escaped as OverflowError or a
+#    plain ValueError)
+
+A, B, T = [1, -2.4463, 2.0028, -0.5529], [0, 0, 0, 0.0078, 0.0529, -0.0212], [1, -2.64, 2.3228, -0.68112]
+
+
+@pytest.mark.parametrize(
+    "fn, parameter, value, allowed",
+    [
+        (lambda v: pam.Rls(na=3, nb=3, delay=v), "delay", -1, "from 0 to 65536"),
+        (lambda v: pam.Rls(na=v, nb=3, delay=3), "na", -1, "from 0 to 11"),
+        (lambda v: pam.Rls(na=3, nb=v, delay=3), "nb", 0, "from 1 to 12"),
+        (lambda v: pam.identify_arx([0.0] * 9, [0.0] * 9, na=2, nb=1, delay=v), "delay", 2**70, "from 0 to 65536"),
+        (lambda v: pam.solve_diophantine(A, B, T, order="high", np=v), "np", -1, "from 0 to"),
+        (lambda v: pam.RstController(A, B, T, ts=0.025, order="high", np=v), "np", -1, "from 0 to"),
+        (lambda v: pam.AdaptiveController(np=v), "np", -1, "from 0 to 11"),
+        (lambda v: pam.HybridEstimator(enter_samples=v), "enter_samples", 0, "from 1 to 4294967295"),
+        (lambda v: pam.CalibrationLoop(min_samples=v), "min_samples", -1, "from 0 to 4294967295"),
+        (lambda v: pam.ArxPlant("seed001", seed=v), "seed", -1, "from 0 to 18446744073709551615"),
+        (lambda v: pam.Arm.seed003().set_external_wrench(v, [0.0] * 6), "site", -1, "from 0 to"),
+    ],
+)
+def test_bad_integers_name_the_keyword_the_value_and_the_range(fn, parameter, value, allowed):
+    err = raises_named(parameter, fn, value)
+    assert allowed in str(err) and f"got {value}" in str(err)
+
+
+def test_rls_delay_beyond_the_history_gives_the_history_it_needs():
+    err = raises_named("delay", pam.Rls, na=3, nb=3, delay=20)
+    assert "22 samples, at most 16" in str(err)
+
+
+def test_rls_orders_beyond_the_parameter_capacity_give_the_count():
+    err = raises_named("na", pam.Rls, na=8, nb=8, delay=1)
+    assert "= 16 parameters, at most 12" in str(err)
+
+
+@pytest.mark.parametrize(
+    "fn, parameter, length",
+    [
+        (lambda g: pam.CascadeLoop(position_gains=g), "position_gains", 3),
+        (lambda g: pam.CascadeLoop(pressure_gains=g), "pressure_gains", 2),
+        (lambda g: pam.ImpedanceLoop(torque_gains=g), "torque_gains", 3),
+    ],
+)
+def test_a_gains_tuple_of_the_wrong_length_is_named(fn, parameter, length):
+    err = raises_named(parameter, fn, (1.0,) * (length + 1))
+    assert f"must hold {length} numbers (got {length + 1})" in str(err)
+    fn((0.1,) * length)
+
+
+def test_plant_dt_that_does_not_divide_the_sample_time_gives_both():
+    err = raises_named(
+        "plant_dt", pam.simulate, pam.Rig(), pam.CascadeLoop(), pam.Setpoint(30.0), duration=0.1, plant_dt=3e-4
+    )
+    assert "sample time 0.002 s" in str(err) and "got 0.0003 s" in str(err) and "1 to 10000" in str(err)

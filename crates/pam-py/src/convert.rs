@@ -55,6 +55,18 @@ pub(crate) fn derivative_on(parameter: &'static str, name: &str) -> PyResult<Der
     }
 }
 
+/// The `K` numbers of a fixed-length argument (a tuple of gains), or a
+/// `PamError` naming `parameter` and the length it got.
+pub(crate) fn exactly<const K: usize>(
+    parameter: &'static str,
+    values: Vec<f64>,
+) -> PyResult<[f64; K]> {
+    let n = values.len();
+    values
+        .try_into()
+        .map_err(|_| bad(parameter, &format!("must hold {K} numbers (got {n})")))
+}
+
 /// Checks that every element is finite, naming `parameter` otherwise.
 pub(crate) fn all_finite(parameter: &'static str, values: &ArrayD<f64>) -> PyResult<()> {
     if values.iter().all(|v| v.is_finite()) {

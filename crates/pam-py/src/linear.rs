@@ -8,6 +8,7 @@ use pam_core::linear::freq;
 use pam_core::linear::poly::Poly;
 use pyo3::prelude::*;
 
+use crate::convert::whole;
 use crate::{bad, KernelError};
 
 /// Polynomial capacity on the Python side: the solver's Sylvester size.
@@ -88,7 +89,7 @@ fn solve_diophantine<'py>(
     t: PyArrayLike1<'py, f64, AllowTypeChange>,
     integrator: bool,
     order: &str,
-    np: usize,
+    np: i128,
 ) -> PyResult<(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -99,7 +100,7 @@ fn solve_diophantine<'py>(
     let problem = Diophantine::new(a, poly("b", b)?, poly("t", t)?).map_err(KernelError)?;
     let solution = match order {
         "minimum" => problem.min_order(),
-        "high" => problem.high_order(np),
+        "high" => problem.high_order(whole("np", np, 0, N - 1)?),
         _ => return Err(bad("order", "must be 'minimum' or 'high'")),
     }
     .map_err(KernelError)?;

@@ -24,7 +24,7 @@ use pam_core::sim::sensors::{SensorConfig, Sensors};
 use pam_core::sim::setpoint::Reference;
 use pam_core::sim::setpoint::Setpoint;
 use pam_core::sim::setpoint::{JointTarget, JointTrajectory, SampledTrajectory};
-use pam_core::sim::{Recorded, Simulated, Simulator, Trace};
+use pam_core::sim::{Recorded, Simulated, Simulator, Trace, MAX_SUBSTEPS};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -181,6 +181,27 @@ where
     Ok(out)
 }
 
+/// A simulator of `plant` stepping every `plant_dt`, checked against the
+/// loop's sample time `ts` now (the kernel checks it at the run).
+fn simulator<P, S>(plant: P, sensors: S, plant_dt: f64, ts: f64) -> PyResult<Simulator<f64, P, S>>
+where
+    P: Simulated<f64>,
+    S: SensorModel<P::Readings>,
+{
+    let sim = Simulator::new(plant, sensors, plant_dt).map_err(KernelError)?;
+    sim.substeps(ts).map_err(|_| {
+        bad(
+            "plant_dt",
+            &format!(
+                "must divide the loop's sample time {ts} s into 1 to {MAX_SUBSTEPS} whole steps \
+                 (got {plant_dt} s: {} steps)",
+                ts / plant_dt
+            ),
+        )
+    })?;
+    Ok(sim)
+}
+
 /// Everything `simulate` needs besides the loop.
 struct Scenario {
     sim: Simulator<f64, Seed000Rig<f64>, Sensors<f64>>,
@@ -278,17 +299,13 @@ fn simulate<'py>(
     pressure_noise_bar: f64,
     seed: i128,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let encoder_pulses_per_turn = u32::try_from(encoder_pulses_per_turn)
-        .ok()
-        .filter(|&n| n > 0)
-        .ok_or_else(|| {
-            bad(
-                "encoder_pulses_per_turn",
-                "must be a whole number from 1 to 2**32 - 1",
-            )
-        })?;
-    let seed = u64::try_from(seed)
-        .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
+    let encoder_pulses_per_turn = whole(
+        "encoder_pulses_per_turn",
+        encoder_pulses_per_turn,
+        1,
+        u32::MAX,
+    )?;
+    let seed = whole("seed", seed, 0, u64::MAX)?;
     let cascade = if let Ok(l) = r#loop.cast::<PyCascadeLoop>() {
         l.borrow().config
     } else if let Ok(l) = r#loop.cast::<interaction::PyHybridLoop>() {
@@ -334,7 +351,7 @@ fn simulate<'py>(
         }
     };
     let scenario = Scenario {
-        sim: Simulator::new(rig.inner, sensors, plant_dt).map_err(KernelError)?,
+        sim: simulator(rig.inner, sensors, plant_dt, ts)?,
         setpoint: sp,
         start,
         start_from,
@@ -757,7 +774,7 @@ where
         })?;
         changes.push(((time / config.ts).ceil() as usize, (site, wrench)));
     }
-    let mut sim = Simulator::new(*arm, sensors, run.plant_dt).map_err(KernelError)?;
+    let mut sim = simulator(*arm, sensors, run.plant_dt, config.ts)?;
     let out = run_traced(
         py,
         &mut sim,
@@ -800,13 +817,15 @@ fn simulate_arm<'py>(
     cold_start: bool,
     initial_deg: Option<Vec<f64>>,
     mean_pressure_bar: f64,
-    encoder_bits: u32,
+    encoder_bits: i128,
     pressure_noise_bar: f64,
     wrench_noise: f64,
-    seed: u64,
-    wrenches: Vec<(f64, i64, Vec<f64>)>,
+    seed: i128,
+    wrenches: Vec<(f64, i128, Vec<f64>)>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let every = whole("every", every, 1, MAX_TICKS)?;
+    let encoder_bits = whole("encoder_bits", encoder_bits, 1, 32)?;
+    let seed = whole("seed", seed, 0, u64::MAX)?;
     let mut events = Vec::with_capacity(wrenches.len());
     let mut last = 0.0;
     for (time, site, w) in wrenches {
@@ -825,9 +844,6 @@ fn simulate_arm<'py>(
             return Err(bad("wrenches", "must be finite"));
         }
         events.push((time, site, Wrench::from(w)));
-    }
-    if !(1..=32).contains(&encoder_bits) {
-        return Err(bad("encoder_bits", "must be from 1 to 32"));
     }
     if (trajectory.ts - r#loop.ts()).abs() > 1e-9 * r#loop.ts() {
         return Err(bad("trajectory", "must have the loop's sample time"));

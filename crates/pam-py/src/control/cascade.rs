@@ -134,29 +134,31 @@ pub(crate) struct PyCascadeLoop {
 
 loop_pymethods!(PyCascadeLoop {
     #[new]
-    #[pyo3(signature = (*, ts = 0.002, position_gains = (0.21, 1.2, 0.04), position_derivative_filter = 0.01,
-        position_derivative_on = "error", pressure_gains = (4.0, 4.0), mean_pressure_bar = 3.0,
+    #[pyo3(signature = (*, ts = 0.002, position_gains = vec![0.21, 1.2, 0.04], position_derivative_filter = 0.01,
+        position_derivative_on = "error", pressure_gains = vec![4.0, 4.0], mean_pressure_bar = 3.0,
         max_pressure_bar = 6.0, null_voltage = 5.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         ts: f64,
-        position_gains: (f64, f64, f64),
+        position_gains: Vec<f64>,
         position_derivative_filter: f64,
         position_derivative_on: &str,
-        pressure_gains: (f64, f64),
+        pressure_gains: Vec<f64>,
         mean_pressure_bar: f64,
         max_pressure_bar: f64,
         null_voltage: f64,
     ) -> PyResult<Self> {
+        let [kp, ki, kd] = exactly("position_gains", position_gains)?;
+        let [pressure_kp, pressure_ki] = exactly("pressure_gains", pressure_gains)?;
         let config = CascadeConfig {
             ts,
-            position_gains,
+            position_gains: (kp, ki, kd),
             position_derivative_filter,
             position_derivative_on: derivative_on(
                 "position_derivative_on",
                 position_derivative_on,
             )?,
-            pressure_gains,
+            pressure_gains: (pressure_kp, pressure_ki),
             mean_pressure_bar,
             max_pressure_bar,
             null_voltage,

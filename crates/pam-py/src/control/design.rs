@@ -8,16 +8,21 @@ use pam_core::presets::seed002::Seed002Adaptive;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::convert::whole;
 use crate::linear::{coeffs, poly, N};
 use crate::{bad, KernelError};
 
 /// Polynomial capacity of seed 002's adaptive loop (its `Seed002Adaptive` alias).
 const ADAPTIVE_N: usize = 12;
 
-fn order_from(order: &str, np: usize) -> PyResult<DesignOrder> {
+/// The design order; `np` up to `capacity - 1` (the polynomials'
+/// capacity holds `np + 1` coefficients).
+fn order_from(order: &str, np: i128, capacity: usize) -> PyResult<DesignOrder> {
     match order {
         "minimum" => Ok(DesignOrder::Minimum),
-        "high" => Ok(DesignOrder::High { np }),
+        "high" => Ok(DesignOrder::High {
+            np: whole("np", np, 0, capacity - 1)?,
+        }),
         _ => Err(bad("order", "must be 'minimum' or 'high'")),
     }
 }
@@ -45,13 +50,13 @@ impl PyRstController {
         ts: f64,
         integrator: bool,
         order: &str,
-        np: usize,
+        np: i128,
         demand_filter_hz: Option<f64>,
         u_min: f64,
         u_max: f64,
     ) -> PyResult<Self> {
         let (a, b, t) = (poly("a", a)?, poly("b", b)?, poly("t", t)?);
-        let order = order_from(order, np)?;
+        let order = order_from(order, np, N)?;
         let law = match demand_filter_hz {
             None => RstLaw::from_design(&a, &b, &t, order, integrator),
             Some(hz) => {
@@ -139,7 +144,7 @@ struct PyAdaptiveController {
 impl PyAdaptiveController {
     #[new]
     #[pyo3(signature = (*, order = "high", np = 2, regressors = "high_pass"))]
-    fn new(order: &str, np: usize, regressors: &str) -> PyResult<Self> {
+    fn new(order: &str, np: i128, regressors: &str) -> PyResult<Self> {
         let base = AdaptiveConfig::<f64, ADAPTIVE_N>::seed002().map_err(KernelError)?;
         let regressors = match regressors {
             "high_pass" => Regressors::HighPass { pole: 0.9 },
@@ -147,7 +152,7 @@ impl PyAdaptiveController {
             _ => return Err(bad("regressors", "must be 'high_pass' or 'levels'")),
         };
         let config = AdaptiveConfig::builder(base.ts(), *base.td(), *base.rls())
-            .order(order_from(order, np)?)
+            .order(order_from(order, np, ADAPTIVE_N)?)
             .limits(base.limits().0, base.limits().1)
             .regressors(regressors)
             .safeguards(*base.safeguards())

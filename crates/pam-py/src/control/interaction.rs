@@ -3,6 +3,7 @@
 //! Conversion and forwarding only; SI arrays unless a keyword says `_deg`.
 
 use crate::control::cascade::PyCascadeLoop;
+use crate::convert::{exactly, whole};
 use crate::estimate::estimator::*;
 use crate::{bad, KernelError};
 use numpy::{IntoPyArray, PyArray1};
@@ -226,7 +227,7 @@ impl PyImpedanceLoop {
 loop_pymethods!(PyImpedanceLoop {
     #[new]
     #[pyo3(signature = (*, estimator = None, cascade = None, stiffness = 3.1, damping = 0.0, inertia = 0.5,
-        torque_gains = (0.12, 0.6, 0.0024), torque_derivative_filter = 0.01, interaction_feedback = false))]
+        torque_gains = vec![0.12, 0.6, 0.0024], torque_derivative_filter = 0.01, interaction_feedback = false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         estimator: Option<PyHybridEstimator>,
@@ -234,7 +235,7 @@ loop_pymethods!(PyImpedanceLoop {
         stiffness: f64,
         damping: f64,
         inertia: f64,
-        torque_gains: (f64, f64, f64),
+        torque_gains: Vec<f64>,
         torque_derivative_filter: f64,
         interaction_feedback: bool,
     ) -> PyResult<Self> {
@@ -245,7 +246,8 @@ loop_pymethods!(PyImpedanceLoop {
             damping,
             inertia,
         };
-        config.torque_gains = torque_gains;
+        let [kp, ki, kd] = exactly("torque_gains", torque_gains)?;
+        config.torque_gains = (kp, ki, kd);
         config.torque_derivative_filter = torque_derivative_filter;
         config.interaction_feedback = interaction_feedback;
         let inner = config.build().map_err(|e| {
@@ -283,8 +285,7 @@ impl PyCalibrationLoop {
         rest_velocity_deg_s: f64,
         min_samples: i128,
     ) -> PyResult<Self> {
-        let min_samples = u32::try_from(min_samples)
-            .map_err(|_| bad("min_samples", "must be a whole number from 0 to 2**32 - 1"))?;
+        let min_samples = whole("min_samples", min_samples, 0, u32::MAX)?;
         let model = match model {
             Some(m) => m.inner,
             None => default_model()?,

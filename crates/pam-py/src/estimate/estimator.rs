@@ -189,12 +189,9 @@ impl PyHybridEstimator {
         leave_samples: i128,
         blend_time: f64,
     ) -> PyResult<Self> {
-        let count = |name: &'static str, n: i128| {
-            u32::try_from(n).map_err(|_| bad(name, "must be a whole number from 1 to 2**32 - 1"))
-        };
         let (enter_samples, leave_samples) = (
-            count("enter_samples", enter_samples)?,
-            count("leave_samples", leave_samples)?,
+            whole("enter_samples", enter_samples, 1, u32::MAX)?,
+            whole("leave_samples", leave_samples, 1, u32::MAX)?,
         );
         let model = match model {
             Some(m) => m.inner,

@@ -1,6 +1,7 @@
 //! Bindings of ARX identification (seeds 001, 002): batch least squares
 //! and square-root recursive least squares.
 
+use crate::convert::whole;
 use crate::{bad, KernelError};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike1};
 use pam_core::estimate::identify::{
@@ -15,8 +16,26 @@ const PARAMS: usize = 12;
 /// ARX history capacity (max(na, delay + nb - 1)).
 const HISTORY: usize = 16;
 
-fn structure(na: usize, nb: usize, delay: usize, offset: bool) -> PyResult<ArxStructure> {
-    ArxStructure::new(na, nb, delay, offset).map_err(|e| KernelError(e).into())
+/// Largest delay (samples) the kernel's ARX structure takes.
+const MAX_DELAY: usize = 1 << 16;
+
+/// The ARX structure, each order checked against what Python can hold:
+/// `na + nb (+ 1 with offset)` at most [`PARAMS`].
+fn structure(na: i128, nb: i128, delay: i128, offset: bool) -> PyResult<ArxStructure> {
+    let na = whole("na", na, 0, PARAMS - 1)?;
+    let nb = whole("nb", nb, 1, PARAMS)?;
+    let delay = whole("delay", delay, 0, MAX_DELAY)?;
+    let s = ArxStructure::new(na, nb, delay, offset).map_err(KernelError)?;
+    if s.n_params() > PARAMS {
+        return Err(bad(
+            "na",
+            &format!(
+                "and nb hold na + nb (+ 1 with offset) = {} parameters, at most {PARAMS}",
+                s.n_params()
+            ),
+        ));
+    }
+    Ok(s)
 }
 
 fn model_dict<'py>(py: Python<'py>, m: &ArxModel<f64, PARAMS>) -> PyResult<Bound<'py, PyDict>> {
@@ -37,9 +56,9 @@ fn identify_arx<'py>(
     py: Python<'py>,
     u: PyArrayLike1<'py, f64, AllowTypeChange>,
     y: PyArrayLike1<'py, f64, AllowTypeChange>,
-    na: usize,
-    nb: usize,
-    delay: usize,
+    na: i128,
+    nb: i128,
+    delay: i128,
     offset: bool,
     forgetting: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -72,9 +91,9 @@ impl PyRls {
     #[pyo3(signature = (*, na, nb, delay, offset = false, initial = None, p0 = 1e6, forgetting = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        na: usize,
-        nb: usize,
-        delay: usize,
+        na: i128,
+        nb: i128,
+        delay: i128,
         offset: bool,
         initial: Option<Vec<f64>>,
         p0: f64,
@@ -87,9 +106,6 @@ impl PyRls {
                 "initial",
                 "must hold na + nb (+ 1 with offset) parameters",
             ));
-        }
-        if s.n_params() > PARAMS {
-            return Err(bad("na", "na + nb + offset must be at most 12 from Python"));
         }
         let mut theta = nalgebra_vector(&theta0);
         theta.iter_mut().skip(s.n_params()).for_each(|v| *v = 0.0);
@@ -108,7 +124,16 @@ impl PyRls {
                     other => other,
                 }))
             })?;
-        let inner = ArxRls::new(cfg, &model).map_err(|e| KernelError(e.renamed("delay")))?;
+        let inner = ArxRls::new(cfg, &model).map_err(|e| match e {
+            pam_core::Error::CapacityExceeded(_) => bad(
+                "delay",
+                &format!(
+                    "needs a history of max(na, delay + nb - 1) = {} samples, at most {HISTORY}",
+                    s.na().max(s.delay() + s.nb() - 1)
+                ),
+            ),
+            other => KernelError(other).into(),
+        })?;
         Ok(Self { inner })
     }
 

@@ -107,7 +107,12 @@ impl PyCalibratedTorque {
             17 => fit_k(min, max, &samples).map(AnyCalibrated::K17),
             25 => fit_k(min, max, &samples).map(AnyCalibrated::K25),
             33 => fit_k(min, max, &samples).map(AnyCalibrated::K33),
-            _ => return Err(bad("points", &format!("must be one of {POINTS:?}"))),
+            _ => {
+                return Err(bad(
+                    "points",
+                    &format!("must be one of {POINTS:?} (got {points})"),
+                ))
+            }
         };
         let inner = fitted.map_err(|e| match e {
             Error::Inconsistent("samples") => bad(

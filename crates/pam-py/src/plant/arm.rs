@@ -18,7 +18,7 @@ use pam_core::presets::seed003::{seed003_arm, seed003_rig};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::{entries, floats, number, vector3};
+use crate::convert::{entries, floats, number, vector3, whole};
 use crate::dynamics::{AnyChain, PyChain};
 use crate::{bad, KernelError, PA_PER_BAR};
 
@@ -494,7 +494,8 @@ impl PyArm {
 
     /// Applies `wrench` `(fx, fy, fz, mx, my, mz)` (N, N m, base frame) at
     /// sensor site `site` from now on (also what that sensor reads).
-    fn set_external_wrench(&mut self, site: usize, wrench: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_external_wrench(&mut self, site: i128, wrench: &Bound<'_, PyAny>) -> PyResult<()> {
+        let site = whole("site", site, 0, usize::MAX)?;
         let w = Wrench::from_row_slice(&floats("wrench", wrench, &[6])?);
         arm_dispatch!(&mut self.inner, a => Ok(a.set_external_wrench(site, w).map_err(KernelError)?))
     }

@@ -31,8 +31,7 @@ impl PyArxPlant {
     #[new]
     #[pyo3(signature = (model, *, equation_noise = 0.0, measurement_noise = 0.0, seed = 1))]
     fn new(model: &str, equation_noise: f64, measurement_noise: f64, seed: i128) -> PyResult<Self> {
-        let seed = u64::try_from(seed)
-            .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
+        let seed = whole("seed", seed, 0, u64::MAX)?;
         let noise = ArxNoise {
             equation_std: equation_noise,
             measurement_std: measurement_noise,
@@ -109,8 +108,7 @@ impl PyPwmElbow {
     #[new]
     #[pyo3(signature = (*, supply_kpa = 200.0, load = 0.0, sensor_noise = 0.0, seed = 1))]
     fn new(supply_kpa: f64, load: f64, sensor_noise: f64, seed: i128) -> PyResult<Self> {
-        let seed = u64::try_from(seed)
-            .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
+        let seed = whole("seed", seed, 0, u64::MAX)?;
         let inner = PwmElbowSim::seed002(supply_kpa * PA_PER_KPA, load)
             .and_then(|s| s.with_sensor_noise(sensor_noise, seed))
             .map_err(|e| {
@@ -177,8 +175,7 @@ impl PyJoint001 {
     #[new]
     #[pyo3(signature = (*, linearising = true, measurement_noise = 0.0, seed = 1))]
     fn new(linearising: bool, measurement_noise: f64, seed: i128) -> PyResult<Self> {
-        let seed = u64::try_from(seed)
-            .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
+        let seed = whole("seed", seed, 0, u64::MAX)?;
         let mode = if linearising {
             Compensation::Linearising
         } else {
