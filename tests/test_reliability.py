@@ -153,3 +153,48 @@ def test_plant_dt_that_does_not_divide_the_sample_time_gives_both():
         "plant_dt", pam.simulate, pam.Rig(), pam.CascadeLoop(), pam.Setpoint(30.0), duration=0.1, plant_dt=3e-4
     )
     assert "sample time 0.002 s" in str(err) and "got 0.0003 s" in str(err) and "1 to 10000" in str(err)
+
+
+# ---------------------------------------------------------------------------
+# 4. plotting leaves the user's matplotlib backend alone and returns a Figure
+
+
+def _every_plot():
+    """A result of each plotting path that used pyplot (the run, seed 000's
+    shared axes, seeds 001 and 002) and the arm run, kept short."""
+    from pam import seed000, seed001, seed002
+
+    rig_run = pam.simulate(pam.Rig(), pam.CascadeLoop(), pam.Setpoint(30.0, steps=[(0.02, 31.0)]), duration=0.05)
+    yield "Run", rig_run
+    yield "StepComparison", seed000.StepComparison(hybrid=rig_run, impedance=rig_run)
+    yield "Design", seed002.design()
+    yield "Frequency", seed002.frequency(n=20)
+    yield "RstStudy", seed001.rst_study(samples=300)
+    arm = pam.Arm.seed003()
+    pose = [0, 30, 0, 45, 0, 20, 0]
+    yield "arm Run", pam.simulate(arm, pam.JointLoop(arm, pose_deg=pose), pam.JointTrajectory(pose), duration=0.01)
+
+
+def test_plots_keep_the_backend_and_return_a_figure(tmp_path):
+    matplotlib = pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    before = matplotlib.get_backend()
+    matplotlib.use("template")  # what a user's interactive backend would be
+    try:
+        for name, result in _every_plot():
+            fig = result.plot(tmp_path / f"{name}.png")
+            assert isinstance(fig, Figure), name
+            assert (tmp_path / f"{name}.png").stat().st_size > 0, name
+            assert matplotlib.get_backend() == "template", name
+    finally:
+        matplotlib.use(before)
+
+
+def test_no_module_of_pam_selects_a_backend():
+    from pathlib import Path
+
+    package = Path(pam.__file__).parent
+    for source in package.glob("*.py"):
+        text = source.read_text()
+        assert "matplotlib.use(" not in text and "import matplotlib.pyplot" not in text, source.name

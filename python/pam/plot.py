@@ -1,4 +1,8 @@
-"""Matplotlib figures of a run, laid out like seed 000's Figure 8."""
+"""Matplotlib figures of a run, laid out like seed 000's Figure 8.
+
+Every plot in pam draws on a ``matplotlib.figure.Figure`` it creates and
+returns: pyplot's figure manager and the user's backend are never touched
+(a Jupyter cell shows the returned figure; ``save`` writes it)."""
 
 from __future__ import annotations
 
@@ -9,17 +13,14 @@ if TYPE_CHECKING:
     from pam.run import Run
 
 
-def plot_run(run: Run, path: str | Path | None = None, *, show: bool = False) -> Any:
-    import matplotlib
-
-    if not show:
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def plot_run(run: Run, path: str | Path | None = None) -> Any:
+    """A rig run: angle against set-point, pressures against references,
+    valve commands; writes a PNG to ``path`` when given."""
+    from matplotlib.figure import Figure
 
     t = run.time
-    fig, (ax_angle, ax_p, ax_v) = plt.subplots(
-        3, 1, figsize=(8, 8.5), sharex=True, gridspec_kw={"height_ratios": [2, 1.3, 1]}
-    )
+    fig = Figure(figsize=(8, 8.5))
+    ax_angle, ax_p, ax_v = fig.subplots(3, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1.3, 1]})
     ax_angle.plot(t, run.setpoint_deg, "--", color="0.35", lw=1.2, label="set-point")
     ax_angle.plot(t, run.angle_deg, color="C0", lw=1.6, label="angle")
     ax_angle.set_ylabel("angle from vertical (deg)")
@@ -43,13 +44,12 @@ def plot_run(run: Run, path: str | Path | None = None, *, show: bool = False) ->
     ax_v.grid(True, alpha=0.3)
     ax_v.legend(loc="best", fontsize=8)
     fig.tight_layout()
-    return finish(fig, path, show=show)
+    return save(fig, path)
 
 
 def plot_arm_run(run: Run, path: str | Path | None = None) -> Any:
     """An arm run: joint errors, muscle pressures, motor torque commands,
-    one trace per joint. Uses a ``matplotlib.figure.Figure`` (no pyplot
-    backend is touched); writes a PNG to ``path`` when given."""
+    one trace per joint; writes a PNG to ``path`` when given."""
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -90,17 +90,4 @@ def save(fig: Any, path: str | Path | None) -> Any:
     if path is not None:
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(path, dpi=110)
-    return fig
-
-
-def finish(fig: Any, path: str | Path | None, *, show: bool) -> Any:
-    """Writes ``fig`` to ``path`` (PNG, parents created) when given, then
-    shows or closes it. Returns the figure."""
-    import matplotlib.pyplot as plt
-
-    save(fig, path)
-    if show:
-        plt.show()
-    else:
-        plt.close(fig)
     return fig

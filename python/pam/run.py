@@ -130,7 +130,7 @@ class Run:
             return "largest |error| per joint (deg): " + ", ".join(f"{e:.3f}" for e in err)
         return self.step_metrics().summary()
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+    def plot(self, path: str | Path | None = None) -> Any:
         """Angle against set-point, pressures against references, valve
         commands (for an arm: joint errors, muscle pressures, motor torque
         commands); writes a PNG to ``path`` when given. Returns the figure."""
@@ -138,7 +138,7 @@ class Run:
 
         if self.signals["angle"].ndim == 2:
             return plot_arm_run(self, path)
-        return plot_run(self, path, show=show)
+        return plot_run(self, path)
 
 
 def simulate(

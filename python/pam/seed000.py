@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pam import _pam
-from pam.plot import finish
+from pam.plot import save
 from pam.run import Run, StepMetrics, simulate
 
 FloatArray = NDArray[np.float64]
@@ -171,12 +171,10 @@ def collision_metrics(
 
 
 def _axes(rows: int, title: str, height: float = 2.6) -> tuple[Any, Any]:
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(rows, 1, figsize=(8.5, height * rows + 0.6), sharex=True)
+    fig = Figure(figsize=(8.5, height * rows + 0.6))
+    axes = fig.subplots(rows, 1, sharex=True)
     axes = np.atleast_1d(axes)
     axes[0].set_title(title)
     for ax in axes:
@@ -205,7 +203,7 @@ class StepComparison:
     def summary(self) -> str:
         return "; ".join(f"{name}: {m.summary()}" for name, m in self.metrics().items())
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+    def plot(self, path: str | Path | None = None) -> Any:
         fig, (ax, ax_p) = _axes(2, "Seed 000 Fig. 8: 10 deg step at 20 deg/s, 3 kg tip, free motion", 3.2)
         ax.plot(self.hybrid.time, self.hybrid.setpoint_deg, "--", color="0.4", label="set-point")
         for run, name, c in ((self.hybrid, "hybrid (position cascade)", "C0"), (self.impedance, "impedance", "C3")):
@@ -216,7 +214,7 @@ class StepComparison:
         ax_p.set_ylabel("commanded 2 dP (bar)")
         ax_p.legend(loc="best")
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def fig8_compare(tip_mass: float = 3.0, duration: float = 4.0) -> StepComparison:
@@ -272,7 +270,7 @@ class CollisionComparison:
             f"hybrid with a 20 ms estimator cross-fade: rebound {c.rebound:.3f} deg"
         )
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+    def plot(self, path: str | Path | None = None) -> Any:
         fig, (ax, ax_f) = _axes(2, "Seed 000 Fig. 9-10: collision with the stop at 61.5 deg, 3 kg tip", 3.3)
         ax.plot(self.hybrid.time, self.hybrid.setpoint_deg, "--", color="0.4", lw=1, label="set-point")
         ax.axhline(STOP_DEG, color="k", lw=0.8, label="stop")
@@ -294,7 +292,7 @@ class CollisionComparison:
         ax_f.set_ylim(-20, 70)
         ax_f.legend(loc="upper left", fontsize=8, ncol=2)
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def fig9_collision(tip_mass: float = 3.0) -> CollisionComparison:
@@ -342,7 +340,7 @@ class MassSweep:
             )
         return f"{self.controller}: " + "; ".join(parts)
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+    def plot(self, path: str | Path | None = None) -> Any:
         fig_no = "11" if self.controller == "hybrid" else "12"
         fig, (ax, ax_f) = _axes(
             2, f"Seed 000 Fig. {fig_no}: {self.controller} collisions with several tip masses", 3.3
@@ -361,7 +359,7 @@ class MassSweep:
         ax_f.set_ylabel("estimated force (N)")
         ax_f.legend(loc="upper left", fontsize=8)
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def fig11_masses(masses: Sequence[float] = TIP_MASSES, **_: object) -> MassSweep:
@@ -449,7 +447,7 @@ class EstimatorStudy:
             f"{names[k]} {free:.3f} / {contact:.3f} N*m" for k, (free, contact) in self.rms_errors().items()
         )
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+    def plot(self, path: str | Path | None = None) -> Any:
         r = self.run
         fig, (ax, ax_t, ax_e) = _axes(3, "Seed 000 section 4: torque estimators, hysteresis on, 3 kg tip", 2.8)
         ax.plot(r.time, r.setpoint_deg, "--", color="0.4", lw=1, label="set-point")
@@ -470,7 +468,7 @@ class EstimatorStudy:
         ax_e.set_ylim(-4, 4)
         ax_e.legend(loc="lower left", fontsize=8)
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def estimator_study(tip_mass: float = 3.0) -> EstimatorStudy:
@@ -547,7 +545,7 @@ class ScheduleStudy:
             parts.append(f"{name} (settling / overshoot) {points}; spread {rise * 1e3:.0f} ms / {over:.1f} N")
         return "; ".join(parts)
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
+    def plot(self, path: str | Path | None = None) -> Any:
         fig, axes = _axes(2, "Seed 000 Table 1: force response at each impact point, 3 kg", 3.0)
         for ax, (name, runs) in zip(axes, self.runs.items()):
             for i, (a, run) in enumerate(runs.items()):
@@ -559,7 +557,7 @@ class ScheduleStudy:
             ax.legend(loc="lower right", fontsize=8)
         axes[-1].set_xlabel("time since impact (s)")
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def schedule_study(tip_mass: float = 3.0) -> ScheduleStudy:

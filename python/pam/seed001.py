@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pam import _pam
-from pam.plot import finish
+from pam.plot import save
 from pam.tuning import SimplexResult, iste, nelder_mead
 
 FloatArray = NDArray[np.float64]
@@ -95,15 +95,12 @@ class PidStudy:
             )
         return "\n  ".join(lines)
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
-        import matplotlib
-
-        if not show:
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+    def plot(self, path: str | Path | None = None) -> Any:
+        from matplotlib.figure import Figure
 
         t = np.arange(STEP_SAMPLES) * TS
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+        fig = Figure(figsize=(11, 4))
+        axes = fig.subplots(1, 2, sharey=True)
         for ax, r in zip(axes, (self.plain, self.linearised)):
             ax.plot(t, r.up, color="C0", label="positive step")
             ax.plot(t, -r.down, color="C3", label="negative step (mirrored)")
@@ -115,7 +112,7 @@ class PidStudy:
         axes[0].set_ylabel("joint 3 angle (rad)")
         fig.suptitle("Seed 001 Fig. 4: PID tuned by downhill simplex on ISTE, +/-0.3 rad steps")
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def pid_study(initial: tuple[float, float, float] = (1.0, 0.5, 0.02)) -> PidStudy:
@@ -189,15 +186,12 @@ class RstStudy:
             f"{self.control_noise_ratio:.1f}x with H"
         )
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
-        import matplotlib
-
-        if not show:
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+    def plot(self, path: str | Path | None = None) -> Any:
+        from matplotlib.figure import Figure
 
         t = np.arange(len(self.reference)) * TS
-        fig, (ax_y, ax_u) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
+        fig = Figure(figsize=(9, 6.5))
+        ax_y, ax_u = fig.subplots(2, 1, sharex=True)
         ax_y.plot(t, self.reference, "--", color="0.4", label="demand")
         ax_y.plot(t, self.y_plain, color="C0", lw=1, label="without H filter")
         ax_y.plot(t, self.y_filtered, color="C1", lw=1, label="with H filter (6 Hz)")
@@ -216,7 +210,7 @@ class RstStudy:
             fontsize=10,
         )
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def _closed_loop(

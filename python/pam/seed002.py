@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pam import _pam
-from pam.plot import finish
+from pam.plot import save
 
 FloatArray = NDArray[np.float64]
 
@@ -90,14 +90,11 @@ class Design:
         ]
         return "\n  ".join(lines)
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
-        import matplotlib
+    def plot(self, path: str | Path | None = None) -> Any:
+        from matplotlib.figure import Figure
 
-        if not show:
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+        fig = Figure(figsize=(10, 4))
+        axes = fig.subplots(1, 2)
         for ax, name, computed, printed in [
             (axes[0], "F", (self.minimum.f, self.high.f), (PRINTED_F0, PRINTED_F)),
             (axes[1], "G", (self.minimum.g, self.high.g), (PRINTED_G0, PRINTED_G)),
@@ -112,7 +109,7 @@ class Design:
             ax.legend(fontsize=8)
         fig.suptitle("Seed 002 pole-placement controllers: computed vs printed")
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def design() -> Design:
@@ -146,14 +143,11 @@ class Frequency:
             f"({lo - hi:.1f} dB lower with the high-order controller)"
         )
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
-        import matplotlib
+    def plot(self, path: str | Path | None = None) -> Any:
+        from matplotlib.figure import Figure
 
-        if not show:
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, (ax_n, ax_b) = plt.subplots(1, 2, figsize=(11, 4.5))
+        fig = Figure(figsize=(11, 4.5))
+        ax_n, ax_b = fig.subplots(1, 2)
         for gain, label, color in [(self.minimum, "minimum order", "C0"), (self.high, "high order", "C1")]:
             ax_n.plot(gain.real, gain.imag, color=color, label=label)
             ax_b.semilogx(self.hz, 20 * np.log10(np.abs(gain)), color=color, label=label)
@@ -174,7 +168,7 @@ class Frequency:
         ax_b.legend(fontsize=8)
         fig.suptitle("Seed 002 Fig. 6: loop gain of the minimum- and high-order controllers")
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def frequency(n: int = 400) -> Frequency:
@@ -294,14 +288,11 @@ class AdaptiveStudy:
         )
         return "\n  ".join(lines)
 
-    def plot(self, path: str | Path | None = None, *, show: bool = False) -> Any:
-        import matplotlib
+    def plot(self, path: str | Path | None = None) -> Any:
+        from matplotlib.figure import Figure
 
-        if not show:
-            matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        fig, (ax_y, ax_u) = plt.subplots(2, 1, figsize=(11, 7), sharex=True)
+        fig = Figure(figsize=(11, 7))
+        ax_y, ax_u = fig.subplots(2, 1, sharex=True)
         ax_y.plot(self.time, self.reference, "--", color="0.4", lw=1, label="reference")
         for (name, (y, u)), color in zip(self.runs.items(), ("C0", "C1", "C2")):
             ax_y.plot(self.time, y, color=color, lw=1, label=name)
@@ -319,7 +310,7 @@ class AdaptiveStudy:
         ax_u.grid(True, alpha=0.3)
         fig.suptitle("Seed 002 Fig. 7-12: adaptive pole placement on the PWM elbow (Ts = 25 ms)")
         fig.tight_layout()
-        return finish(fig, path, show=show)
+        return save(fig, path)
 
 
 def adaptive_study() -> AdaptiveStudy:
