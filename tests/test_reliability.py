@@ -198,3 +198,41 @@ def test_no_module_of_pam_selects_a_backend():
     for source in package.glob("*.py"):
         text = source.read_text()
         assert "matplotlib.use(" not in text and "import matplotlib.pyplot" not in text, source.name
+
+
+# ---------------------------------------------------------------------------
+# 6. metrics measure each move of a set-point profile; a move unfinished at
+#    the end of the run is not measured against where the ramp happened to be
+
+
+def _step_run(steps, duration):
+    setpoint = pam.Setpoint(30.0, slope_deg_s=20.0, steps=steps)
+    return pam.simulate(pam.Rig(), pam.CascadeLoop(), setpoint, duration=duration)
+
+
+def test_summary_of_a_set_point_that_steps_there_and_back_measures_both_moves():
+    run = _step_run([(0.5, 40.0), (2.0, 30.0)], duration=3.5)
+    assert len(run.steps()) == 2
+    summary = run.summary()
+    assert "move 1 (30 -> 40 deg)" in summary and "move 2 (40 -> 30 deg)" in summary
+    up, down = run.step_metrics(step=0), run.step_metrics(step=1)
+    for m in (up, down):
+        assert 0.2 < m.rise_time < 0.7 and m.steady_state_error < 0.2 and m.overshoot < 1.0
+
+
+def test_the_first_move_is_measured_up_to_the_second():
+    both = _step_run([(0.5, 40.0), (2.0, 30.0)], duration=3.5).step_metrics(step=0)
+    alone = _step_run([(0.5, 40.0)], duration=2.0).step_metrics()
+    assert both == alone
+
+
+def test_a_move_under_way_at_the_end_is_refused_not_measured():
+    run = _step_run([(0.5, 40.0)], duration=0.7)
+    with pytest.raises(ValueError, match="still moving when the run ends"):
+        run.step_metrics()
+    assert "still under way at the end of the run" in run.summary()
+
+
+def test_a_step_the_profile_does_not_have_is_refused():
+    with pytest.raises(ValueError, match="makes 1 moves"):
+        _step_run([(0.1, 31.0)], duration=0.5).step_metrics(step=1)

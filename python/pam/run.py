@@ -88,17 +88,47 @@ class Run:
     def pressure_ref_down_bar(self) -> FloatArray:
         return self.signals["pressure_ref_down"] / PA_PER_BAR
 
-    def step_metrics(self, band_deg: float = 0.2, final_window: float = 0.5) -> StepMetrics:
-        """Rise time, overshoot, steady-state error and settling time of a
-        single step (or slope-limited step) in the set-point."""
+    def steps(self) -> list[tuple[int, int]]:
+        """The set-point's moves as ``(first, last)`` sample indices: each
+        run of samples over which it keeps changing in one direction (a
+        step, or a slope-limited ramp). A move whose ``last`` is the run's
+        last sample may be unfinished."""
+        r = self.setpoint_deg
+        change = np.sign(np.diff(r))
+        moves: list[tuple[int, int]] = []
+        for k in np.flatnonzero(change):
+            if moves and moves[-1][1] == k and change[k] == change[k - 1]:
+                moves[-1] = (moves[-1][0], int(k) + 1)
+            else:
+                moves.append((int(k) + 1, int(k) + 1))
+        return moves
+
+    def step_metrics(self, band_deg: float = 0.2, final_window: float = 0.5, *, step: int = 0) -> StepMetrics:
+        """Rise time, overshoot, steady-state error and settling time of
+        move ``step`` of the set-point (0 the first, -1 the last; see
+        ``steps``), measured from its start to the next move's start (or
+        the run's end) against the value the move ends at. Raises
+        ``ValueError`` for a set-point that never changes, a ``step`` it
+        does not have, or a move still under way at the run's end."""
         t, y, r = self.time, self.angle_deg, self.setpoint_deg
-        start, target = float(r[0]), float(r[-1])
-        change = target - start
-        if change == 0.0:
+        moves = self.steps()
+        if not moves:
             raise ValueError("step_metrics needs a set-point that changes")
+        if not -len(moves) <= step < len(moves):
+            raise ValueError(f"step {step} does not exist: the set-point makes {len(moves)} moves")
+        first, last = moves[step]
+        if last == len(r) - 1:
+            raise ValueError(
+                f"step {step} of the set-point (from {r[first - 1]:g} deg at {t[first]:g} s) is still "
+                f"moving when the run ends (at {r[last]:g} deg): run longer"
+            )
+        follows = [m[0] for m in moves if m[0] > last]
+        end = follows[0] if follows else len(r)
+        t, y = t[:end], y[:end]
+        start, target = float(r[first - 1]), float(r[last])
+        change = target - start
         sign = np.sign(change)
-        moving = np.flatnonzero(r != r[0])
-        t0 = float(t[moving[0]]) if moving.size else float(t[0])
+        t0 = float(t[first])
         progress = (y - start) / change
 
         def first_time(level: float) -> float:
@@ -128,7 +158,17 @@ class Run:
         if self.signals["angle"].ndim == 2:
             err = np.max(np.abs(self.angle_deg - self.setpoint_deg), axis=0)
             return "largest |error| per joint (deg): " + ", ".join(f"{e:.3f}" for e in err)
-        return self.step_metrics().summary()
+        r = self.setpoint_deg
+        parts = []
+        for i, (first, last) in enumerate(self.steps()):
+            label = f"move {i + 1} ({r[first - 1]:g} -> {r[last]:g} deg)"
+            if last == len(r) - 1:
+                parts.append(f"{label}: still under way at the end of the run")
+            else:
+                parts.append(f"{label}: {self.step_metrics(step=i).summary()}")
+        if not parts:
+            return f"set-point holds {r[0]:g} deg; largest |error| {np.max(np.abs(self.angle_deg - r)):.3f} deg"
+        return "; ".join(parts)
 
     def plot(self, path: str | Path | None = None) -> Any:
         """Angle against set-point, pressures against references, valve
