@@ -236,3 +236,40 @@ def test_a_move_under_way_at_the_end_is_refused_not_measured():
 def test_a_step_the_profile_does_not_have_is_refused():
     with pytest.raises(ValueError, match="makes 1 moves"):
         _step_run([(0.1, 31.0)], duration=0.5).step_metrics(step=1)
+
+
+# ---------------------------------------------------------------------------
+# 7. the CLI refuses options a scenario does not use and bad values, before
+#    the run, without a traceback
+
+
+def _cli(*args):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "pam", *args], capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["fig11-masses", "--tip-mass", "nan"], "fig11-masses does not take a tip mass"),
+        (["seed002-design", "--tip-mass", "2"], "seed002-design does not take a tip mass"),
+        (["fig8", "--tip-mass", "nan"], "must be a finite mass of 0 kg or more (got nan)"),
+        (["fig8", "--tip-mass", "-1"], "must be a finite mass of 0 kg or more (got -1.0)"),
+        (["fig8", "--tip-mass", "100"], "cannot hold a 100 kg tip"),
+    ],
+)
+def test_cli_refuses_bad_options_without_a_traceback(args, message):
+    done = _cli(*args, "--no-plot")
+    assert done.returncode != 0
+    assert message in done.stderr
+    assert "Traceback" not in done.stderr
+    if "does not take" in message or "finite mass" in message:
+        assert "running" not in done.stdout  # refused before the run
+
+
+def test_cli_passes_a_valid_tip_mass():
+    done = _cli("fig8", "--tip-mass", "2.5", "--no-plot")
+    assert done.returncode == 0, done.stderr
+    assert "rise time" in done.stdout
