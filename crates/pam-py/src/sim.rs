@@ -3,6 +3,7 @@
 use crate::control::cascade::PyCascadeLoop;
 use crate::control::interaction;
 use crate::control::joint::{AnyJointConfig, PyJointLoop};
+use crate::convert::{whole, MAX_TICKS};
 use crate::plant::arm::{AnyArm, PyArm};
 use crate::plant::PyRig;
 use crate::{bad, fault_name, KResult, KernelError, PA_PER_BAR};
@@ -14,6 +15,7 @@ use pam_core::dynamics::MAX_JOINTS;
 use pam_core::pipeline::Loop;
 use pam_core::pipeline::{Actuation, Drives, Measurements, Wrench};
 use pam_core::plant::arm::{Arm, JointActuator};
+use pam_core::plant::rig::RigState;
 use pam_core::presets::seed000::Seed000Rig;
 use pam_core::real::Finite;
 use pam_core::sim::sensors::SensorModel;
@@ -23,13 +25,9 @@ use pam_core::sim::setpoint::Reference;
 use pam_core::sim::setpoint::Setpoint;
 use pam_core::sim::setpoint::{JointTarget, JointTrajectory, SampledTrajectory};
 use pam_core::sim::simulator::max_plant_dt;
-use pam_core::sim::{Recorded, Simulated, Simulator, Trace};
+use pam_core::sim::{Recorded, Simulated, Simulator, Trace, MAX_SUBSTEPS};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-/// Longest run `simulate` allocates for: 2e6 ticks (4000 s at 2 ms) of 19
-/// signals of 8 bytes, about 300 MB.
-const MAX_TICKS: f64 = 2.0e6;
 
 /// Fixed capacity of a Python-built set-point sequence.
 const SETPOINT_CAPACITY: usize = 32;
@@ -63,13 +61,14 @@ impl PySetpoint {
     }
 
     /// The first `n` samples from time zero (degrees).
-    fn values<'py>(&self, py: Python<'py>, n: usize) -> Bound<'py, PyArray1<f64>> {
+    fn values<'py>(&self, py: Python<'py>, n: i128) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = whole("n", n, 0, MAX_TICKS)?;
         let mut s = self.inner;
         s.reset();
-        (0..n)
+        Ok((0..n)
             .map(|_| s.next_value().to_degrees())
             .collect::<Vec<_>>()
-            .into_pyarray(py)
+            .into_pyarray(py))
     }
 }
 
@@ -116,28 +115,6 @@ impl<const N: usize> PlantChange<(usize, Wrench<f64>)> for Arm<f64, N> {
     fn apply(&mut self, (site, wrench): &(usize, Wrench<f64>)) -> Result<(), pam_core::Error> {
         self.set_external_wrench(*site, *wrench)
     }
-}
-
-/// A simulator for `plant`, its `plant_dt` checked against the plant's
-/// fastest lag with the numbers in the message.
-fn simulator<P: Simulated<f64>, S: SensorModel<P::Readings>>(
-    plant: P,
-    sensors: S,
-    plant_dt: f64,
-) -> PyResult<Simulator<f64, P, S>> {
-    let max = max_plant_dt(&plant);
-    Simulator::new(plant, sensors, plant_dt).map_err(|e| match (e, max) {
-        (pam_core::Error::OutOfRange("plant_dt"), Some(max)) if plant_dt > max => bad(
-            "plant_dt",
-            &format!(
-                "is {plant_dt:.3e} s, above {max:.3e} s: RK4 is unstable beyond {} times the \
-                 plant's fastest time constant ({:.3e} s, a valve spool's or a motor's lag)",
-                pam_core::sim::integrate::RK4_STABLE_STEP,
-                max / pam_core::sim::integrate::RK4_STABLE_STEP
-            ),
-        ),
-        (e, _) => KernelError(e).into(),
-    })
 }
 
 /// A run's kernel error, a diverging plant named as such.
@@ -218,11 +195,48 @@ where
     Ok(out)
 }
 
+/// A simulator of `plant` stepping every `plant_dt`, checked now (the
+/// kernel checks at construction and at the run) with the numbers in the
+/// message: against the plant's fastest lag, which RK4 must resolve, and
+/// against the loop's sample time `ts`, which it must divide.
+fn simulator<P, S>(plant: P, sensors: S, plant_dt: f64, ts: f64) -> PyResult<Simulator<f64, P, S>>
+where
+    P: Simulated<f64>,
+    S: SensorModel<P::Readings>,
+{
+    let max = max_plant_dt(&plant);
+    let sim = Simulator::new(plant, sensors, plant_dt).map_err(|e| match (e, max) {
+        (pam_core::Error::OutOfRange("plant_dt"), Some(max)) if plant_dt > max => bad(
+            "plant_dt",
+            &format!(
+                "is {plant_dt:.3e} s, above {max:.3e} s: RK4 is unstable beyond {} times the \
+                 plant's fastest time constant ({:.3e} s, a valve spool's or a motor's lag)",
+                pam_core::sim::integrate::RK4_STABLE_STEP,
+                max / pam_core::sim::integrate::RK4_STABLE_STEP
+            ),
+        ),
+        (e, _) => KernelError(e).into(),
+    })?;
+    sim.substeps(ts).map_err(|_| {
+        bad(
+            "plant_dt",
+            &format!(
+                "must divide the loop's sample time {ts} s into 1 to {MAX_SUBSTEPS} whole steps \
+                 (got {plant_dt} s: {} steps)",
+                ts / plant_dt
+            ),
+        )
+    })?;
+    Ok(sim)
+}
+
 /// Everything `simulate` needs besides the loop.
 struct Scenario {
     sim: Simulator<f64, Seed000Rig<f64>, Sensors<f64>>,
     setpoint: Setpoint<f64, SETPOINT_CAPACITY>,
     start: f64,
+    /// What set `start`: "initial_angle_deg", or "setpoint" (its first value).
+    start_from: &'static str,
     ticks: usize,
 }
 
@@ -235,11 +249,7 @@ impl Scenario {
         control: &mut L,
         mean_pressure_bar: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (mut state, dp) = self
-            .sim
-            .plant()
-            .equilibrium(self.start, mean_pressure_bar * PA_PER_BAR)
-            .map_err(|e| KernelError(e.renamed("initial_angle_deg")))?;
+        let (mut state, dp) = self.equilibrium(mean_pressure_bar)?;
         control.preset(dp).map_err(KernelError)?;
         let out = run_traced(
             py,
@@ -253,6 +263,47 @@ impl Scenario {
         )?;
         out.set_item("fault", control.fault().map(fault_name))?;
         Ok(out)
+    }
+
+    /// The rest state at the start and its pressure difference, or why
+    /// there is none: a start beyond the stops, or a load the muscles
+    /// cannot hold there at the loop's mean pressure.
+    fn equilibrium(&self, mean_pressure_bar: f64) -> PyResult<(RigState<f64>, f64)> {
+        let config = self.sim.plant().config();
+        let (upper, lower) = (config.stops.upper, config.stops.lower);
+        // degrees to a micro-degree, so 30 deg reads "30"
+        let deg = |rad: f64| (rad.to_degrees() * 1e6).round() / 1e6;
+        let start_deg = deg(self.start);
+        let origin = match self.start_from {
+            "setpoint" => "the start of the set-point",
+            _ => "initial_angle_deg",
+        };
+        pam_core::error::finite(self.start_from, self.start).map_err(KernelError)?;
+        if !(upper..=lower).contains(&self.start) {
+            return Err(bad(
+                self.start_from,
+                &format!(
+                    "starts at {start_deg} deg ({origin}), outside the stops ({} to {} deg)",
+                    deg(upper),
+                    deg(lower)
+                ),
+            ));
+        }
+        self.sim
+            .plant()
+            .equilibrium(self.start, mean_pressure_bar * PA_PER_BAR)
+            .map_err(|e| match e {
+                pam_core::Error::OutOfRange(_) => bad(
+                    "tip_mass",
+                    &format!(
+                        "is too heavy: the muscles cannot hold a {} kg tip at {start_deg} deg ({origin}) \
+                         around the loop's mean pressure of {mean_pressure_bar} bar: lower tip_mass, \
+                         start elsewhere or raise the loop's mean_pressure_bar",
+                        config.arm.tip_mass
+                    ),
+                ),
+                other => KernelError(other).into(),
+            })
     }
 }
 
@@ -276,17 +327,13 @@ fn simulate<'py>(
     pressure_noise_bar: f64,
     seed: i128,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let encoder_pulses_per_turn = u32::try_from(encoder_pulses_per_turn)
-        .ok()
-        .filter(|&n| n > 0)
-        .ok_or_else(|| {
-            bad(
-                "encoder_pulses_per_turn",
-                "must be a whole number from 1 to 2**32 - 1",
-            )
-        })?;
-    let seed = u64::try_from(seed)
-        .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
+    let encoder_pulses_per_turn = whole(
+        "encoder_pulses_per_turn",
+        encoder_pulses_per_turn,
+        1,
+        u32::MAX,
+    )?;
+    let seed = whole("seed", seed, 0, u64::MAX)?;
     let cascade = if let Ok(l) = r#loop.cast::<PyCascadeLoop>() {
         l.borrow().config
     } else if let Ok(l) = r#loop.cast::<interaction::PyHybridLoop>() {
@@ -303,10 +350,12 @@ fn simulate<'py>(
     };
     let ts = cascade.ts;
     let ticks = pam_core::error::positive("duration", duration).map_err(KernelError)? / ts;
-    if ticks > MAX_TICKS {
+    if ticks > MAX_TICKS as f64 {
         return Err(bad(
             "duration",
-            "is too long for one run (more than 2e6 ticks); split it",
+            &format!(
+                "is too long for one run ({duration} s is more than {MAX_TICKS} ticks of {ts} s); split it"
+            ),
         ));
     }
     let sensors = Sensors::new(SensorConfig {
@@ -322,17 +371,18 @@ fn simulate<'py>(
     })?;
     let mut sp = setpoint.inner;
     sp.reset();
-    let start = match initial_angle_deg {
-        Some(deg) => deg.to_radians(),
+    let (start, start_from) = match initial_angle_deg {
+        Some(deg) => (deg.to_radians(), "initial_angle_deg"),
         None => {
             let mut probe = sp;
-            probe.next_value()
+            (probe.next_value(), "setpoint")
         }
     };
     let scenario = Scenario {
-        sim: simulator(rig.inner, sensors, plant_dt)?,
+        sim: simulator(rig.inner, sensors, plant_dt, ts)?,
         setpoint: sp,
         start,
+        start_from,
         ticks: ticks.round().max(1.0) as usize,
     };
     let p0 = cascade.mean_pressure_bar;
@@ -528,8 +578,11 @@ impl PyJointTrajectory {
                 ))
             }
         };
-        if n as f64 > MAX_TICKS {
-            return Err(bad("position_deg", "is too long (more than 2e6 samples)"));
+        if n > MAX_TICKS {
+            return Err(bad(
+                "position_deg",
+                &format!("is too long ({n} samples, at most {MAX_TICKS})"),
+            ));
         }
         let rows = |name: &'static str,
                     a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>|
@@ -604,10 +657,8 @@ impl PyJointTrajectory {
 
     /// The positions (deg) of the first `n` samples from time zero, shape
     /// `(n, N)`.
-    fn values<'py>(&self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        if n as f64 > MAX_TICKS {
-            return Err(bad("n", "is too large (more than 2e6 samples)"));
-        }
+    fn values<'py>(&self, py: Python<'py>, n: i128) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = whole("n", n, 0, MAX_TICKS)?;
         let rows = by_joint_count!(self.start.len(), "start_deg", N => self.positions::<N>(n))?;
         if rows.is_empty() {
             return Ok(PyArray2::zeros(py, [0, self.start.len()], false));
@@ -672,10 +723,13 @@ where
     let ticks =
         pam_core::error::positive("duration", run.duration).map_err(KernelError)? / config.ts;
     let width = N as f64 * 16.0;
-    if ticks > MAX_TICKS || ticks * width / run.every as f64 > MAX_TRACE_VALUES {
+    if ticks > MAX_TICKS as f64 || ticks * width / run.every as f64 > MAX_TRACE_VALUES {
         return Err(bad(
             "duration",
-            "is too long for one run (more than 2e6 ticks or 8e7 recorded numbers); split it or raise `every`",
+            &format!(
+                "is too long for one run ({} s: more than {MAX_TICKS} ticks or {MAX_TRACE_VALUES:e} recorded numbers); split it or raise `every`",
+                run.duration
+            ),
         ));
     }
     let start = match &run.initial {
@@ -748,7 +802,7 @@ where
         })?;
         changes.push(((time / config.ts).ceil() as usize, (site, wrench)));
     }
-    let mut sim = simulator(*arm, sensors, run.plant_dt)?;
+    let mut sim = simulator(*arm, sensors, run.plant_dt, config.ts)?;
     let out = run_traced(
         py,
         &mut sim,
@@ -787,19 +841,19 @@ fn simulate_arm<'py>(
     trajectory: PyRef<'py, PyJointTrajectory>,
     duration: f64,
     plant_dt: f64,
-    every: usize,
+    every: i128,
     cold_start: bool,
     initial_deg: Option<Vec<f64>>,
     mean_pressure_bar: f64,
-    encoder_bits: u32,
+    encoder_bits: i128,
     pressure_noise_bar: f64,
     wrench_noise: f64,
-    seed: u64,
-    wrenches: Vec<(f64, i64, Vec<f64>)>,
+    seed: i128,
+    wrenches: Vec<(f64, i128, Vec<f64>)>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if every == 0 {
-        return Err(bad("every", "must be at least 1"));
-    }
+    let every = whole("every", every, 1, MAX_TICKS)?;
+    let encoder_bits = whole("encoder_bits", encoder_bits, 1, 32)?;
+    let seed = whole("seed", seed, 0, u64::MAX)?;
     let mut events = Vec::with_capacity(wrenches.len());
     let mut last = 0.0;
     for (time, site, w) in wrenches {
@@ -818,9 +872,6 @@ fn simulate_arm<'py>(
             return Err(bad("wrenches", "must be finite"));
         }
         events.push((time, site, Wrench::from(w)));
-    }
-    if !(1..=32).contains(&encoder_bits) {
-        return Err(bad("encoder_bits", "must be from 1 to 32"));
     }
     if (trajectory.ts - r#loop.ts()).abs() > 1e-9 * r#loop.ts() {
         return Err(bad("trajectory", "must have the loop's sample time"));

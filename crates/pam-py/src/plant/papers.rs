@@ -9,6 +9,7 @@ use pam_core::presets::seed001::Seed001Arx;
 use pam_core::presets::seed002::Seed002Arx;
 use pyo3::prelude::*;
 
+use crate::convert::{whole, MAX_TICKS};
 use crate::{bad, KernelError};
 
 const PA_PER_KPA: f64 = 1e3;
@@ -30,8 +31,7 @@ impl PyArxPlant {
     #[new]
     #[pyo3(signature = (model, *, equation_noise = 0.0, measurement_noise = 0.0, seed = 1))]
     fn new(model: &str, equation_noise: f64, measurement_noise: f64, seed: i128) -> PyResult<Self> {
-        let seed = u64::try_from(seed)
-            .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
+        let seed = whole("seed", seed, 0, u64::MAX)?;
         let noise = ArxNoise {
             equation_std: equation_noise,
             measurement_std: measurement_noise,
@@ -108,8 +108,7 @@ impl PyPwmElbow {
     #[new]
     #[pyo3(signature = (*, supply_kpa = 200.0, load = 0.0, sensor_noise = 0.0, seed = 1))]
     fn new(supply_kpa: f64, load: f64, sensor_noise: f64, seed: i128) -> PyResult<Self> {
-        let seed = u64::try_from(seed)
-            .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
+        let seed = whole("seed", seed, 0, u64::MAX)?;
         let inner = PwmElbowSim::seed002(supply_kpa * PA_PER_KPA, load)
             .and_then(|s| s.with_sensor_noise(sensor_noise, seed))
             .map_err(|e| {
@@ -130,8 +129,10 @@ impl PyPwmElbow {
     /// Runs `settle_periods` at `duty`, then returns the mean reading over
     /// `average_periods` more (a point of the Fig. 4 static map).
     #[pyo3(signature = (duty, settle_periods = 400, average_periods = 40))]
-    fn settle(&mut self, duty: f64, settle_periods: usize, average_periods: usize) -> f64 {
-        self.inner.settle(duty, settle_periods, average_periods)
+    fn settle(&mut self, duty: f64, settle_periods: i128, average_periods: i128) -> PyResult<f64> {
+        let settle_periods = whole("settle_periods", settle_periods, 0, MAX_TICKS)?;
+        let average_periods = whole("average_periods", average_periods, 0, MAX_TICKS)?;
+        Ok(self.inner.settle(duty, settle_periods, average_periods))
     }
 
     /// Changes the supply pressure (kPa gauge) without touching the state.
@@ -174,8 +175,7 @@ impl PyJoint001 {
     #[new]
     #[pyo3(signature = (*, linearising = true, measurement_noise = 0.0, seed = 1))]
     fn new(linearising: bool, measurement_noise: f64, seed: i128) -> PyResult<Self> {
-        let seed = u64::try_from(seed)
-            .map_err(|_| bad("seed", "must be a whole number from 0 to 2**64 - 1"))?;
+        let seed = whole("seed", seed, 0, u64::MAX)?;
         let mode = if linearising {
             Compensation::Linearising
         } else {
