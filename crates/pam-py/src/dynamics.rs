@@ -17,7 +17,7 @@ use pam_core::presets::seed003::seed003_chain;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert::{entries, floats, matrix3, number, required, vector3};
+use crate::convert::{entries, floats, matrix3, number, required, vector3, whole};
 use crate::{bad, KernelError};
 
 /// A chain of any supported length. One lives in each `Chain` object, never
@@ -257,16 +257,16 @@ fn scalars<'py>(py: Python<'py>, n: Option<usize>, data: Vec<f64>) -> PyResult<B
 }
 
 /// A link index, negative from the end (-1 the last link).
-pub(crate) fn link_index<const N: usize>(link: i64) -> PyResult<usize> {
-    let i = if link < 0 { link + N as i64 } else { link };
-    if (0..N as i64).contains(&i) {
+pub(crate) fn link_index<const N: usize>(link: i128) -> PyResult<usize> {
+    let i = if link < 0 { link + N as i128 } else { link };
+    if (0..N as i128).contains(&i) {
         Ok(i as usize)
     } else {
         Err(bad(
             "link",
             &format!(
                 "must be a link index from {} to {} (got {link})",
-                -(N as i64),
+                -(N as i128),
                 N - 1
             ),
         ))
@@ -281,7 +281,7 @@ fn wrench_of<const N: usize>(
         return Ok(None);
     }
     let d = entries("wrench", value, &["link", "point", "force", "moment"])?;
-    let link: i64 = d
+    let link: i128 = d
         .get_item("link")?
         .ok_or_else(|| bad("wrench", "needs a 'link'"))?
         .extract()
@@ -353,7 +353,7 @@ fn position<'py, const N: usize>(
     py: Python<'py>,
     c: &SerialChain<f64, N>,
     q: &Arr<'py>,
-    link: i64,
+    link: i128,
     point: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let q = batch::<N>("q", q)?;
@@ -369,7 +369,7 @@ fn position<'py, const N: usize>(
 /// Options of `Chain.inverse_kinematics` besides the targets.
 struct IkRequest<'a, 'py> {
     start: &'a Arr<'py>,
-    link: i64,
+    link: i128,
     active: Option<Vec<bool>>,
     config: IkConfig<f64>,
 }
@@ -427,7 +427,7 @@ fn jac<'py, const N: usize>(
     py: Python<'py>,
     c: &SerialChain<f64, N>,
     q: &Arr<'py>,
-    link: i64,
+    link: i128,
     point: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let q = batch::<N>("q", q)?;
@@ -443,7 +443,7 @@ fn jac_bias<'py, const N: usize>(
     c: &SerialChain<f64, N>,
     q: &Arr<'py>,
     qd: &Arr<'py>,
-    link: i64,
+    link: i128,
     point: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let q = batch::<N>("q", q)?;
@@ -755,7 +755,7 @@ impl PyChain {
         &self,
         py: Python<'py>,
         q: Arr<'py>,
-        link: i64,
+        link: i128,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let point = point_or_origin(py, point)?;
@@ -779,13 +779,14 @@ impl PyChain {
         py: Python<'py>,
         targets: Arr<'py>,
         start: Arr<'py>,
-        link: i64,
+        link: i128,
         point: Option<&Bound<'py, PyAny>>,
         active: Option<Vec<bool>>,
         damping: f64,
         tolerance: f64,
-        max_iterations: usize,
+        max_iterations: i128,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let max_iterations = whole("max_iterations", max_iterations, 1usize, 1_000_000)?;
         let point = point_or_origin(py, point)?;
         let request = IkRequest {
             start: &start,
@@ -807,7 +808,7 @@ impl PyChain {
         &self,
         py: Python<'py>,
         q: Arr<'py>,
-        link: i64,
+        link: i128,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let point = point_or_origin(py, point)?;
@@ -821,7 +822,7 @@ impl PyChain {
         py: Python<'py>,
         q: Arr<'py>,
         qd: Arr<'py>,
-        link: i64,
+        link: i128,
         point: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let point = point_or_origin(py, point)?;

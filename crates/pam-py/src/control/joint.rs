@@ -291,7 +291,7 @@ impl PyJointLoop {
         pressure: &str,
         flatness_gain: f64,
         observer_gain: Option<Bound<'_, PyAny>>,
-        tool: Option<(i64, Bound<'_, PyAny>)>,
+        tool: Option<(i128, Bound<'_, PyAny>)>,
         co_contraction_bar: f64,
         observer_feedback: Option<Vec<bool>>,
     ) -> PyResult<Self> {

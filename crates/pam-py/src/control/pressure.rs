@@ -73,7 +73,7 @@ impl PyFlatnessPressure {
     #[pyo3(signature = (arm, joint, *, gain = 60.0, reference_filter = 0.002, ts = 0.0005))]
     fn new(
         arm: PyRef<'_, PyArm>,
-        joint: i64,
+        joint: i128,
         gain: f64,
         reference_filter: f64,
         ts: f64,

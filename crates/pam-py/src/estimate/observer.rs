@@ -191,7 +191,7 @@ impl PyDisturbanceObserver {
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        link: i64,
+        link: i128,
         point: Option<&Bound<'py, PyAny>>,
         damping: f64,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
@@ -217,7 +217,7 @@ impl PyDisturbanceObserver {
 fn force<const N: usize>(
     o: &DisturbanceObserver<f64, N>,
     q: &Bound<'_, PyAny>,
-    link: i64,
+    link: i128,
     point: &Vector3<f64>,
     damping: f64,
 ) -> PyResult<Vector3<f64>> {

@@ -78,7 +78,7 @@ impl PyCalibratedTorque {
         pressure_up_bar: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
         pressure_down_bar: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
         torque: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
-        points: i64,
+        points: i128,
     ) -> PyResult<Self> {
         let q = owned_finite("angle_deg", angle_deg)?;
         let up = owned_finite("pressure_up_bar", pressure_up_bar)?;

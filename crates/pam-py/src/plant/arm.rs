@@ -297,7 +297,7 @@ impl PyArm {
             .collect::<PyResult<Vec<_>>>()?;
         let mut table = [None; MAX_FORCE_SENSORS];
         if let Some(s) = sites {
-            let list: Vec<(i64, Bound<'_, PyAny>)> = s
+            let list: Vec<(i128, Bound<'_, PyAny>)> = s
                 .extract()
                 .map_err(|_| bad("sites", "must be a sequence of (link, (x, y, z)) pairs"))?;
             if list.len() > MAX_FORCE_SENSORS {

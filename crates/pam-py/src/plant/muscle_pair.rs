@@ -15,7 +15,7 @@ use pyo3::types::PyDict;
 /// The muscle pair of joint `joint` of `arm` (its model as configured,
 /// hysteresis state as committed); `PamError("joint")` for an index out of
 /// range or a joint that is not a muscle joint.
-pub(crate) fn arm_muscle(arm: &PyArm, joint: i64) -> PyResult<ArmMuscle<f64>> {
+pub(crate) fn arm_muscle(arm: &PyArm, joint: i128) -> PyResult<ArmMuscle<f64>> {
     let joints: &[ArmJoint<f64>] = match &arm.inner {
         AnyArm::A1(a) => a.joints(),
         AnyArm::A2(a) => a.joints(),
@@ -55,7 +55,7 @@ pub(crate) fn arm_muscle(arm: &PyArm, joint: i64) -> PyResult<ArmMuscle<f64>> {
 #[pyfunction]
 fn muscle_torque_coefficients(
     arm: PyRef<'_, PyArm>,
-    joint: i64,
+    joint: i128,
     angle_deg: f64,
 ) -> PyResult<(f64, f64, f64)> {
     let m = arm_muscle(&arm, joint)?;
