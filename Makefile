@@ -19,9 +19,10 @@ $(DEPS): pyproject.toml
 	touch $@
 
 # The test extras (pyproject.toml): pytest, Hypothesis, mypy's stubtest and
-# Pinocchio, the serial chain's second oracle. Only the tests need them.
+# Pinocchio, the serial chain's second oracle, and pandas for Run.to_pandas.
+# Only the tests need them.
 $(TEST_DEPS): $(DEPS)
-	$(PY) -m pip install --quiet "pytest>=7" "hypothesis>=6" "mypy>=1.8" "pin>=3"
+	$(PY) -m pip install --quiet "pytest>=7" "hypothesis>=6" "mypy>=1.8" "pin>=3" "pandas>=2"
 	touch $@
 
 build: $(BUILT)

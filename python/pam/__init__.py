@@ -56,7 +56,7 @@ from pam._pam import (
     valve_mass_flow,
 )
 from pam import arms, scenarios, seed000, seed002_muscle, seed003, urdf
-from pam.run import Run, StepMetrics, simulate
+from pam.run import Run, StepMetrics, load_run, simulate
 
 __all__ = [
     "CALIBRATION_PLAN",
@@ -89,6 +89,7 @@ __all__ = [
     "Rls",
     "RstController",
     "Run",
+    "load_run",
     "Setpoint",
     "StepMetrics",
     "allocate_torque",

@@ -3,6 +3,7 @@ units control engineers read (degrees, bar)."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -15,6 +16,22 @@ from pam import _pam
 FloatArray = NDArray[np.float64]
 
 PA_PER_BAR = 1e5
+
+#: The unit of every signal a run records (the kernel's SI; gauge Pa).
+UNITS: dict[str, str] = {
+    "time": "s",
+    "angle": "rad", "measured_angle": "rad", "setpoint": "rad",
+    "velocity": "rad/s", "setpoint_velocity": "rad/s",
+    "pressure_up": "Pa", "pressure_down": "Pa", "pressure_ref_up": "Pa", "pressure_ref_down": "Pa",
+    "valve_up": "V", "valve_down": "V",
+    "contact": "1", "contact_force": "N", "force_estimate": "N", "force_reference": "N",
+    "tool_force_estimate": "N",
+    "muscle_torque": "N m", "torque_pressure": "N m", "torque_newton": "N m", "torque_estimate": "N m",
+    "actuator_torque": "N m", "feedforward_torque": "N m", "disturbance_torque": "N m",
+    "motor_torque_command": "N m",
+}
+#: ``Run.save``'s file format: its name and version in the file's metadata.
+RUN_FORMAT = ("pam-run", 1)
 
 
 @dataclass(frozen=True)
@@ -56,6 +73,52 @@ class Run:
 
     def __getitem__(self, name: str) -> FloatArray:
         return self.signals[name]
+
+    def save(self, path: str | Path) -> Path:
+        """Writes the run to ``path`` (``.npz`` appended if missing): a
+        numpy ``.npz`` archive holding one array per signal under its name
+        (SI, as ``run[name]``) and ``__meta__``, a JSON string with the
+        format's name and version, the title, the fault, the extras (which
+        must be JSON numbers, strings, booleans or None) and the units.
+        ``pam.load_run`` reads it back. Returns the path written."""
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_name(path.name + ".npz")
+        meta = {
+            "format": RUN_FORMAT[0],
+            "version": RUN_FORMAT[1],
+            "title": self.title,
+            "fault": self.fault,
+            "extras": self.extras,
+            "units": {k: UNITS.get(k, "") for k in self.signals},
+        }
+        try:
+            text = json.dumps(meta, allow_nan=True)
+        except TypeError as e:
+            raise _pam.PamError(f"`extras` must hold JSON values to be saved ({e})") from e
+        np.savez_compressed(path, __meta__=np.array(text), **self.signals)
+        return path
+
+    def to_pandas(self) -> Any:
+        """The signals as a ``pandas.DataFrame`` indexed by time (s), one
+        column per signal named with its unit (``"angle [rad]"``), a
+        per-joint signal one column per joint (``"angle[2] [rad]"``).
+        Needs pandas (not a dependency of pam)."""
+        try:
+            import pandas as pd
+        except ImportError as e:
+            raise ImportError("Run.to_pandas needs pandas: pip install pandas") from e
+        columns: dict[str, FloatArray] = {}
+        for name, values in self.signals.items():
+            if name == "time":
+                continue
+            unit = UNITS.get(name, "")
+            if values.ndim == 1:
+                columns[f"{name} [{unit}]"] = values
+            else:
+                for j in range(values.shape[1]):
+                    columns[f"{name}[{j}] [{unit}]"] = values[:, j]
+        return pd.DataFrame(columns, index=pd.Index(self.time, name="time [s]"))
 
     def keys(self) -> list[str]:
         return list(self.signals)
@@ -211,3 +274,16 @@ def simulate(
     fault = raw.pop("fault")
     extras = {key: raw.pop(key) for key in ("tip_mass_estimate", "calibration_samples") if key in raw}
     return Run(signals=raw, fault=fault, title=title, extras=extras)
+
+
+def load_run(path: str | Path) -> Run:
+    """A run written by ``Run.save``. Raises ``PamError`` naming ``path``
+    for a file that is not one."""
+    with np.load(Path(path), allow_pickle=False) as data:
+        if "__meta__" not in data.files:
+            raise _pam.PamError(f"`path` {path} is not a saved pam run (no __meta__)")
+        meta = json.loads(str(data["__meta__"]))
+        if (meta.get("format"), meta.get("version")) != RUN_FORMAT:
+            raise _pam.PamError(f"`path` {path} holds {meta.get('format')} version {meta.get('version')}, not {RUN_FORMAT}")
+        signals = {k: data[k] for k in data.files if k != "__meta__"}
+    return Run(signals, meta["fault"], meta["title"], meta["extras"])
