@@ -96,7 +96,8 @@ class Run:
             text = json.dumps(meta, allow_nan=True)
         except TypeError as e:
             raise _pam.PamError(f"`extras` must hold JSON values to be saved ({e})") from e
-        np.savez_compressed(path, __meta__=np.array(text), **self.signals)
+        arrays: dict[str, Any] = {"__meta__": np.array(text), **self.signals}
+        np.savez_compressed(path, **arrays)
         return path
 
     def to_pandas(self) -> Any:
@@ -105,7 +106,7 @@ class Run:
         per-joint signal one column per joint (``"angle[2] [rad]"``).
         Needs pandas (not a dependency of pam)."""
         try:
-            import pandas as pd
+            import pandas as pd  # type: ignore[import-untyped]
         except ImportError as e:
             raise ImportError("Run.to_pandas needs pandas: pip install pandas") from e
         columns: dict[str, FloatArray] = {}
