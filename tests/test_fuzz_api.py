@@ -140,7 +140,7 @@ TARGETS = [(label, fn, p.name) for label, fn in ENTRY_POINTS for p in params(fn)
 def test_the_fuzz_reaches_every_entry_point():
     labels = {label for label, _ in ENTRY_POINTS}
     for expected in ("Rig", "CascadeLoop.step", "Chain.inverse_kinematics", "JointLoop", "solve_diophantine",
-                     "CaldwellMuscle.force", "FlatnessPressure.step", "DisturbanceObserver.update"):
+                     "CaldwellMuscle.at_angle", "FlatnessPressure.step", "DisturbanceObserver.update"):
         assert expected in labels, expected
     assert len(TARGETS) > 300
 

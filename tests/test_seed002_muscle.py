@@ -45,12 +45,13 @@ MUSCLE = pam.CaldwellMuscle()
 @given(st.floats(20.0, 70.0))
 def test_the_geometry_and_force_are_the_papers_equations(deg):
     a = np.radians(deg)
-    np.testing.assert_allclose(MUSCLE.length(deg), H * np.cos(a), rtol=1e-13)
-    np.testing.assert_allclose(MUSCLE.diameter(deg), F * np.sin(a), rtol=1e-13)
-    np.testing.assert_allclose(MUSCLE.surface_area(deg), area(a), rtol=1e-13)
-    np.testing.assert_allclose(MUSCLE.volume(deg), volume(a), rtol=1e-13)
-    np.testing.assert_allclose(MUSCLE.normalised_force(deg), normalised_force(a), rtol=1e-12)
-    q = MUSCLE.contraction(deg)
+    at = MUSCLE.at_angle(deg)
+    np.testing.assert_allclose(at["length"], H * np.cos(a), rtol=1e-13)
+    np.testing.assert_allclose(at["diameter"], F * np.sin(a), rtol=1e-13)
+    np.testing.assert_allclose(at["surface_area"], area(a), rtol=1e-13)
+    np.testing.assert_allclose(at["volume"], volume(a), rtol=1e-13)
+    np.testing.assert_allclose(at["normalised_force"], normalised_force(a), rtol=1e-12)
+    q = at["contraction"]
     np.testing.assert_allclose(q, 1.0 - H * np.cos(a) / L0, rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(MUSCLE.interweave_angle_deg(q), deg, atol=1e-9)
     np.testing.assert_allclose(MUSCLE.signed_force(2.0, q), signed_force(2e5, a), rtol=1e-10, atol=1e-9)
@@ -59,9 +60,9 @@ def test_the_geometry_and_force_are_the_papers_equations(deg):
 
 def test_arrays_keep_their_shape_and_bad_input_is_named():
     x = np.full((2, 3), 45.0)
-    assert MUSCLE.volume(x).shape == (2, 3)
+    assert all(v.shape == (2, 3) for v in MUSCLE.at_angle(x).values())
     with pytest.raises(pam.PamError, match="`angle_deg`"):
-        MUSCLE.volume([np.nan])
+        MUSCLE.at_angle([np.nan])
     with pytest.raises(pam.PamError, match="`pressure_bar`"):
         MUSCLE.force(np.inf, [0.0])
     assert MUSCLE.neutral_angle_deg == pytest.approx(np.degrees(A0), rel=1e-14)
@@ -85,7 +86,7 @@ def test_fig3_peaks_and_table_2(study):
         assert abs(model_length - length) < 2.0 and abs(model_dia - dia) < 0.6
     # normalised: the maxima are 1, the force is 1 at the neutral angle
     assert study.surface_area.max() == pytest.approx(1.0) and study.volume.max() == pytest.approx(1.0)
-    assert float(MUSCLE.normalised_force(MUSCLE.neutral_angle_deg)) == pytest.approx(1.0, rel=1e-12)
+    assert float(MUSCLE.at_angle(MUSCLE.neutral_angle_deg)["normalised_force"]) == pytest.approx(1.0, rel=1e-12)
 
 
 def test_the_papers_force_range_at_200_kpa(study):
@@ -95,7 +96,8 @@ def test_the_papers_force_range_at_200_kpa(study):
     hi_force, lo_force = study.force_angles
     assert 38.0 < hi_force < lo_force < 45.0
     for deg, force in zip(study.force_angles, (75.0, 50.0)):
-        assert float(MUSCLE.signed_force(2.0, MUSCLE.contraction(deg))) == pytest.approx(force, rel=1e-3)
+        q = MUSCLE.at_angle(deg)["contraction"]
+        assert float(MUSCLE.signed_force(2.0, q)) == pytest.approx(force, rel=1e-3)
 
 
 def test_fig3_prints_and_plots(study, tmp_path):

@@ -109,27 +109,26 @@ def seed002_fig3(**_: object) -> MuscleStudy:
     """Seed 002 Fig. 3: the braided muscle's area, volume and force against the interweave angle."""
     muscle = _pam.CaldwellMuscle()
     angle = np.linspace(0.0, 90.0, 9001)
-    area = np.asarray(muscle.surface_area(angle))
-    volume = np.asarray(muscle.volume(angle))
+    geometry = muscle.at_angle(angle)
+    area, volume = geometry["surface_area"], geometry["volume"]
     p = muscle.parameters()
     force_angle = np.linspace(p["min_angle_deg"], p["max_angle_deg"], 1001)
     table = []
     for name, length, dia, deg in TABLE_2:
-        table.append(
-            (name, length, float(muscle.length(deg)) * 1e3, dia, float(muscle.diameter(deg)) * 1e3, deg)
-        )
+        at = muscle.at_angle(deg)
+        table.append((name, length, float(at["length"]) * 1e3, dia, float(at["diameter"]) * 1e3, deg))
     # eq. (10) in the current pressure over the stretched range, where it falls with the angle
     sweep = np.linspace(25.0, 54.0, 2901)
-    force = np.asarray(muscle.signed_force(PAPER_FORCE_PRESSURE_BAR, muscle.contraction(sweep)))
-    at = [float(np.interp(-f, -force, sweep)) for f in sorted(PAPER_FORCE_RANGE_N, reverse=True)]
+    force = np.asarray(muscle.signed_force(PAPER_FORCE_PRESSURE_BAR, muscle.at_angle(sweep)["contraction"]))
+    angles = [float(np.interp(-f, -force, sweep)) for f in sorted(PAPER_FORCE_RANGE_N, reverse=True)]
     return MuscleStudy(
         angle_deg=angle,
         surface_area=area / area.max(),
         volume=volume / volume.max(),
         force_angle_deg=force_angle,
-        normalised_force=np.asarray(muscle.normalised_force(force_angle)),
+        normalised_force=muscle.at_angle(force_angle)["normalised_force"],
         table=table,
-        force_angles=(at[0], at[1]),
+        force_angles=(angles[0], angles[1]),
     )
 
 

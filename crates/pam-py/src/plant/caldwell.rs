@@ -20,6 +20,9 @@ struct PyCaldwellMuscle {
     inner: CaldwellMuscle<f64>,
 }
 
+/// One of the braid's functions of the interweave angle (rad).
+type AtAngle = fn(&CaldwellMuscle<f64>, f64) -> f64;
+
 /// `f` of every element of a finite array, as an array of its shape.
 fn map<'py>(
     py: Python<'py>,
@@ -65,71 +68,33 @@ impl PyCaldwellMuscle {
         self.inner.max_volume()
     }
 
-    /// Length `h cos a` (m), eq. (1).
-    fn length<'py>(
+    /// The braid at interweave angles `angle_deg`, element-wise: a dict of
+    /// `length` `h cos a` (m, eq. 1), `diameter` `f sin a` (m, eq. 3),
+    /// `surface_area` `pi f h sin a cos a` (m^2, eq. 6), `volume`
+    /// `(pi/4) f^2 h sin^2 a cos a` (m^3, eq. 7), `normalised_force`, Fig.
+    /// 3's `F / Fmin` of the sealed muscle (eq. 8-9: `(V0 / V)(Sa + 2 Ea) /
+    /// (Sa0 + 2 Ea)`, 1 at the neutral angle), and `contraction` `1 - h cos
+    /// a / L0`.
+    fn at_angle<'py>(
         &self,
         py: Python<'py>,
         angle_deg: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map(py, "angle_deg", angle_deg, |a| {
-            self.inner.length_at_angle(a.to_radians())
-        })
-    }
-
-    /// Diameter `f sin a` (m), eq. (3).
-    fn diameter<'py>(
-        &self,
-        py: Python<'py>,
-        angle_deg: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map(py, "angle_deg", angle_deg, |a| {
-            self.inner.diameter_at_angle(a.to_radians())
-        })
-    }
-
-    /// Surface area `pi f h sin a cos a` (m^2), eq. (6).
-    fn surface_area<'py>(
-        &self,
-        py: Python<'py>,
-        angle_deg: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map(py, "angle_deg", angle_deg, |a| {
-            self.inner.surface_area_at_angle(a.to_radians())
-        })
-    }
-
-    /// Volume `(pi/4) f^2 h sin^2 a cos a` (m^3), eq. (7).
-    fn volume<'py>(
-        &self,
-        py: Python<'py>,
-        angle_deg: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map(py, "angle_deg", angle_deg, |a| {
-            self.inner.volume_at_angle(a.to_radians())
-        })
-    }
-
-    /// Fig. 3's normalised force `F / Fmin` of the sealed muscle (eq. 8-9:
-    /// `(V0 / V)(Sa + 2 Ea) / (Sa0 + 2 Ea)`, 1 at the neutral angle).
-    fn normalised_force<'py>(
-        &self,
-        py: Python<'py>,
-        angle_deg: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map(py, "angle_deg", angle_deg, |a| {
-            self.inner.normalised_force(a.to_radians())
-        })
-    }
-
-    /// Contraction `1 - h cos a / L0` at the interweave angle.
-    fn contraction<'py>(
-        &self,
-        py: Python<'py>,
-        angle_deg: PyArrayLikeDyn<'py, f64, AllowTypeChange>,
-    ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
-        map(py, "angle_deg", angle_deg, |a| {
-            self.inner.contraction_at_angle(a.to_radians())
-        })
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let a = owned_finite("angle_deg", angle_deg)?.mapv(f64::to_radians);
+        let m = &self.inner;
+        let d = PyDict::new(py);
+        let columns: [(&str, AtAngle); 6] = [
+            ("length", CaldwellMuscle::length_at_angle),
+            ("diameter", CaldwellMuscle::diameter_at_angle),
+            ("surface_area", CaldwellMuscle::surface_area_at_angle),
+            ("volume", CaldwellMuscle::volume_at_angle),
+            ("normalised_force", CaldwellMuscle::normalised_force),
+            ("contraction", CaldwellMuscle::contraction_at_angle),
+        ];
+        for (name, f) in columns {
+            d.set_item(name, a.mapv(|x| f(m, x)).into_pyarray(py))?;
+        }
+        Ok(d)
     }
 
     /// The interweave angle (deg) at contraction `q`, clamped to 20..70.
