@@ -652,8 +652,9 @@ class CascadeRef:
             out_min=-p0, out_max=p0, anti_windup="clamping",
         )
         pkp, pki = self.pressure_gains
-        null = self.null_voltage
-        mk = lambda: PidRef(ts=self.ts, kp=pkp, ki=pki, out_min=-null, out_max=null, anti_windup="clamping")  # noqa: E731
+        # the valve's 0..10 V input around the null (plant/pneumatics.rs null_swing)
+        swing = min(self.null_voltage, 10.0 - self.null_voltage)
+        mk = lambda: PidRef(ts=self.ts, kp=pkp, ki=pki, out_min=-swing, out_max=swing, anti_windup="clamping")  # noqa: E731
         self.up = mk()
         self.down = mk()
         self.fault = None

@@ -265,6 +265,9 @@ fn simulate<'py>(
             "must be a CascadeLoop, HybridLoop, ImpedanceLoop or CalibrationLoop",
         ));
     };
+    cascade
+        .check_valve(&rig.inner.config().valve)
+        .map_err(KernelError)?;
     let ts = cascade.ts;
     let ticks = pam_core::error::positive("duration", duration).map_err(KernelError)? / ts;
     if ticks > MAX_TICKS {

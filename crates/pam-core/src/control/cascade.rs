@@ -10,8 +10,9 @@
 //! convert once at their edges.
 
 use crate::control::pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
-use crate::error::{non_negative, positive, Error};
+use crate::error::{positive, Error};
 use crate::pipeline::{Actuation, Chain, ControlLoop, Measurements, MusclePair, Stage};
+use crate::plant::pneumatics::{null_swing, ValveConfig};
 use crate::real::{Real, DEG_PER_RAD, PA_PER_BAR};
 
 /// Outer position loop: set-point angle (rad) in, `dP` (Pa) out. Its PID
@@ -102,7 +103,11 @@ impl<T: Real> Stage<T> for CoContraction<T> {
 
 /// One PI pressure loop per muscle: reference and measured gauge pressure
 /// (Pa) in, valve voltage out. The PIs work in bar in, volt out (seed 000:
-/// Kp = 4, Ki = 4) around the valve's closed null voltage.
+/// Kp = 4, Ki = 4) around the valve's closed null voltage; their output
+/// limits keep every command inside the valve's 0..10 V input
+/// ([`null_swing`]), the one place valve commands of the PI loops are
+/// bounded (clamping anti-windup, so the integrators do not wind up beyond
+/// a rail).
 #[derive(Copy, Clone, Debug)]
 pub struct PressureLoops<T> {
     up: Pid<T>,
@@ -111,12 +116,20 @@ pub struct PressureLoops<T> {
 }
 
 impl<T: Real> PressureLoops<T> {
-    /// Both muscles with `config`; `null_voltage` (V) is added to the PI output.
+    /// Both muscles with `config`; `null_voltage` (V) is added to the PI
+    /// output. The PI's output limits must lie within `+/- null_swing`
+    /// (V, [`null_swing`]), so that no command leaves the valve's input
+    /// range; wider limits are `Inconsistent("null_voltage")`.
     pub fn new(config: PidConfig<T>, null_voltage: T) -> Result<Self, Error> {
+        let swing = null_swing(null_voltage)?;
+        let (lo, hi) = config.limits();
+        if lo < -swing || hi > swing {
+            return Err(Error::Inconsistent("null_voltage"));
+        }
         Ok(Self {
             up: Pid::new(config),
             down: Pid::new(config),
-            null_voltage: non_negative("null_voltage", null_voltage)?,
+            null_voltage,
         })
     }
     /// The valves' closed voltage (V).
@@ -188,14 +201,18 @@ pub struct CascadeConfig<T> {
     pub mean_pressure_bar: T,
     /// Highest pressure reference (bar, gauge): the muscle rating.
     pub max_pressure_bar: T,
-    /// Valve null (closed) voltage (V); the PI output swings +/- this much.
+    /// Valve null (closed) voltage (V), strictly inside the valve's 0..10 V
+    /// input and equal to the driven valve's null (a loop holding another
+    /// voltage would open the valve it means to close); the PI output
+    /// swings `+/- min(null, 10 V - null)` ([`null_swing`]).
     pub null_voltage: T,
 }
 
 impl<T: Real> CascadeConfig<T> {
     /// Validates and builds the loop. The position PID's output is limited
     /// to `+/- P0` so both references stay inside `0..2 P0` (clamping
-    /// anti-windup); the pressure PIs to `+/- null_voltage`.
+    /// anti-windup); the pressure PIs to `+/- min(null, 10 V - null)`, so
+    /// the valve commands stay inside 0..10 V.
     pub fn build(&self) -> Result<CascadePositionLoop<T>, Error> {
         let position = PositionStage::new(self.position_pid()?);
         self.with_pressure_loops(position)
@@ -231,10 +248,11 @@ impl<T: Real> CascadeConfig<T> {
     pub fn pressure_stages(&self) -> Result<PressureTail<T>, Error> {
         let p0 = self.checked_mean_pressure()?;
         let (pkp, pki) = self.pressure_gains;
-        let null = positive("null_voltage", self.null_voltage)?;
+        let null = self.null_voltage;
+        let swing = null_swing(null)?;
         let pressure = PidConfig::builder(self.ts)
             .gains(pkp, pki, T::zero())
-            .limits(-null, null)
+            .limits(-swing, swing)
             .anti_windup(AntiWindup::Clamping)
             .build()
             .map_err(|e| e.renamed(pressure_name(e.parameter())))?;
@@ -271,6 +289,16 @@ impl<T: Real> CascadeConfig<T> {
         let tail = self.pressure_stages()?;
         let stages = Chain::new(Chain::new(outer, tail.allocation), tail.pressure);
         ControlLoop::new(stages, self.ts, tail.safe)
+    }
+
+    /// Checks that this loop drives `valve`: its null voltage must be the
+    /// valve's, or the safe hold at the loop's null would open the valve
+    /// (`Inconsistent("null_voltage")`).
+    pub fn check_valve(&self, valve: &ValveConfig<T>) -> Result<(), Error> {
+        if self.null_voltage != valve.null_voltage {
+            return Err(Error::Inconsistent("null_voltage"));
+        }
+        Ok(())
     }
 
     /// Checks that a block configured for sample time `ts` (s) would run at
@@ -408,6 +436,62 @@ mod tests {
             assert!((0.0..=6e5).contains(&a.pressure_ref.down));
             assert!((0.0..=10.0).contains(&a.valve.up) && (0.0..=10.0).contains(&a.valve.down));
         }
+    }
+
+    /// Reliability issue, defect 1: with a 9 V null the pressure PI swung
+    /// +/- 9 V and a 6 bar error commanded 18 V, no fault.
+    #[test]
+    fn valve_commands_stay_inside_zero_to_ten_volts() {
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.null_voltage = 9.0;
+        let mut l = c.build().unwrap();
+        let a = l.tick(60f64.to_radians(), &meas(30.0, 6.0, 0.0));
+        assert_eq!(l.fault(), None);
+        assert_eq!(a.valve.down, 10.0);
+        assert!((0.0..=10.0).contains(&a.valve.up));
+        // at the seed 000 null the PIs keep their +/- 5 V
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        let a = l.tick(60f64.to_radians(), &meas(30.0, 6.0, 0.0));
+        assert_eq!((a.valve.up, a.valve.down), (0.0, 10.0));
+    }
+
+    #[test]
+    fn nonsense_null_voltages_are_rejected() {
+        for null in [1e300, 10.0, 0.0, -1.0, 12.0] {
+            let mut c = CascadeConfig::<f64>::seed000();
+            c.null_voltage = null;
+            assert_eq!(c.build().err(), Some(Error::OutOfRange("null_voltage")));
+        }
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.null_voltage = f64::NAN;
+        assert_eq!(c.build().err(), Some(Error::NonFinite("null_voltage")));
+        // PI limits wider than the valve's range around the null
+        let wide = PidConfig::builder(0.002)
+            .gains(4.0, 4.0, 0.0)
+            .limits(-6.0, 6.0)
+            .build()
+            .unwrap();
+        assert_eq!(
+            PressureLoops::new(wide, 5.0).err(),
+            Some(Error::Inconsistent("null_voltage"))
+        );
+    }
+
+    /// The safe hold closes the valve only at the valve's own null.
+    #[test]
+    fn a_loop_null_must_be_the_valves() {
+        let valve = ValveConfig::<f64>::mpye_5_1_8_hf().unwrap();
+        let c = CascadeConfig::<f64>::seed000();
+        assert_eq!(c.check_valve(&valve), Ok(()));
+        let hold = c.build().unwrap().safe_command().valve;
+        assert_eq!(valve.spool_command(hold.up), 0.0);
+        assert_eq!(valve.spool_command(hold.down), 0.0);
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.null_voltage = 9.0;
+        assert_eq!(
+            c.check_valve(&valve),
+            Err(Error::Inconsistent("null_voltage"))
+        );
     }
 
     #[test]

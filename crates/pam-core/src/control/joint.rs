@@ -334,6 +334,7 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
                 } => {
                     check(law.ts())?;
                     check(pressure.ts)?;
+                    pressure.check_valve(&model.config().valve)?;
                     let tail = pressure.pressure_stages()?;
                     *hold = tail.safe;
                     let flatness = match flatness {

@@ -86,6 +86,27 @@ impl<T: Real> Iso6358<T> {
     }
 }
 
+/// Lowest command voltage of the valve's analog input (V): the Festo MPYE
+/// takes a 0..10 V set-point (docs/model.md §7, "D (MPYE 0-10 V, 5 V mid
+/// position)").
+pub const VALVE_MIN_VOLTS: f64 = 0.0;
+
+/// Highest command voltage of the valve's analog input (V), same source.
+pub const VALVE_MAX_VOLTS: f64 = 10.0;
+
+/// The largest swing (V) a command may take either side of `null_voltage`
+/// and stay inside the valve's input range `VALVE_MIN_VOLTS..VALVE_MAX_VOLTS`:
+/// `min(null - 0 V, 10 V - null)` (5 V for the MPYE's 5 V null). A null
+/// voltage outside the open range `(0, 10)` V is `OutOfRange("null_voltage")`.
+pub fn null_swing<T: Real>(null_voltage: T) -> Result<T, Error> {
+    let (lo, hi) = (T::lit(VALVE_MIN_VOLTS), T::lit(VALVE_MAX_VOLTS));
+    let null = crate::error::finite("null_voltage", null_voltage)?;
+    if null <= lo || null >= hi {
+        return Err(Error::OutOfRange("null_voltage"));
+    }
+    Ok((null - lo).min(hi - null))
+}
+
 /// A proportional 5/3 spool valve driven by a voltage: `null_voltage` is
 /// closed, above fills the chamber from supply, below exhausts it to
 /// atmosphere; the spool follows its command with a first-order lag.
@@ -122,11 +143,15 @@ impl<T: Real> ValveConfig<T> {
         .validated()
     }
 
-    /// Checks every field.
+    /// Checks every field. The null lies inside the input range and the
+    /// full opening `null +/- span` on it ([`null_swing`]), so every
+    /// command [`ValveConfig::command_for_flow`] gives is a valid input.
     pub fn validated(self) -> Result<Self, Error> {
         positive("spool_time_constant", self.spool_time_constant)?;
         positive("span", self.span)?;
-        positive("null_voltage", self.null_voltage)?;
+        if self.span > null_swing(self.null_voltage)? {
+            return Err(Error::Inconsistent("span"));
+        }
         in_range(
             "dead_band",
             self.dead_band,
@@ -138,8 +163,8 @@ impl<T: Real> ValveConfig<T> {
     }
 
     /// The spool position (-1 exhaust .. 0 closed .. 1 fill) a command
-    /// voltage asks for, after the dead band; the command is clamped to the
-    /// valve's 0..2*null range.
+    /// voltage asks for, after the dead band; a command beyond full opening
+    /// (`null +/- span`) asks for full opening.
     pub fn spool_command(&self, volts: T) -> T {
         let u = volts - self.null_voltage;
         let mag = (u.abs() - self.dead_band).max(T::zero()) / (self.span - self.dead_band);
@@ -337,6 +362,20 @@ mod tests {
         assert_eq!(v.spool_command(10.0), 1.0);
         assert_eq!(v.spool_command(0.0), -1.0);
         assert_eq!(v.spool_command(20.0), 1.0);
+    }
+
+    #[test]
+    fn the_null_and_full_opening_lie_inside_the_input_range() {
+        assert_eq!(null_swing(5.0), Ok(5.0));
+        assert_eq!(null_swing(9.0), Ok(1.0));
+        assert_eq!(null_swing(1e300), Err(Error::OutOfRange("null_voltage")));
+        assert_eq!(null_swing(0.0), Err(Error::OutOfRange("null_voltage")));
+        assert_eq!(null_swing(f64::NAN), Err(Error::NonFinite("null_voltage")));
+        let mut v = ValveConfig::<f64>::mpye_5_1_8_hf().unwrap();
+        v.null_voltage = 9.0;
+        assert_eq!(v.validated(), Err(Error::Inconsistent("span")));
+        v.null_voltage = 11.0;
+        assert_eq!(v.validated(), Err(Error::OutOfRange("null_voltage")));
     }
 
     proptest! {
