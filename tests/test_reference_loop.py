@@ -176,7 +176,8 @@ ticks = st.lists(
 @settings(max_examples=150)
 @given(cascade_configs(), ticks, st.floats(-3.0, 3.0, **finite))
 def test_cascade_tick_matches_reference(cfg, seq, preset):
-    k = pam.CascadeLoop(**cfg)
+    # arbitrary readings jump and stall: the gate's watchdogs (tests/test_safety.py) off
+    k = pam.CascadeLoop(**cfg, max_joint_speed=1e12, frozen_time=1e12)
     m = ref.CascadeRef(**cfg)
     k.preset_pressure_difference(preset)
     m.preset_pressure_difference(preset)

@@ -32,3 +32,59 @@ def test_a_loop_null_must_be_the_rigs_valve_null():
     with pytest.raises(pam.PamError) as e:
         pam.simulate(pam.Rig(), pam.CascadeLoop(null_voltage=4.0), pam.Setpoint(30.0), duration=0.01)
     assert e.value.parameter == "null_voltage"
+
+
+# -- 2. physically impossible readings ---------------------------------------
+
+
+def test_a_pressure_below_vacuum_is_a_fault():
+    loop = pam.CascadeLoop()
+    loop.step(30.0, 30.0, 3.0, -1.0)
+    assert loop.fault is None
+    a = loop.step(30.0, 30.0, 3.0, -1.4)
+    assert loop.fault == "measurement_out_of_range"
+    assert (a.valve_up, a.valve_down) == (5.0, 5.0)
+
+
+def test_a_ninety_degree_encoder_jump_is_a_fault():
+    loop = pam.CascadeLoop()
+    loop.step(30.0, 30.0, 3.0, 3.0)
+    loop.step(30.0, 120.0, 3.0, 3.0)
+    assert loop.fault == "angle_jump"
+    # the bound is configurable (rad/s)
+    loop = pam.CascadeLoop(max_joint_speed=1000.0)
+    loop.step(30.0, 30.0, 3.0, 3.0)
+    loop.step(30.0, 120.0, 3.0, 3.0)
+    assert loop.fault is None
+
+
+def test_a_frozen_encoder_under_saturated_valves_is_a_fault():
+    loop = pam.CascadeLoop()
+    ticks = 0
+    while loop.fault is None and ticks < 1000:
+        a = loop.step(60.0, 30.0, 3.0, 0.0)  # the encoder stuck at 30 deg
+        ticks += 1
+    assert loop.fault == "frozen_sensor"
+    assert ticks == 126  # 0.25 s of rails at 2 ms, then the fault
+    assert (a.valve_up, a.valve_down) == (5.0, 5.0)
+    loop = pam.CascadeLoop(frozen_time=0.1)
+    for _ in range(52):
+        loop.step(60.0, 30.0, 3.0, 0.0)
+    assert loop.fault == "frozen_sensor"
+
+
+@pytest.mark.parametrize("bad", [dict(max_joint_speed=0.0), dict(max_joint_speed=math.nan), dict(frozen_time=-1.0)])
+def test_bad_watchdog_bounds_are_named(bad):
+    with pytest.raises(pam.PamError) as e:
+        pam.CascadeLoop(**bad)
+    assert e.value.parameter in bad
+
+
+def test_a_pulling_force_setpoint_is_rejected():
+    with pytest.raises(pam.PamError) as e:
+        pam.HybridLoop(force_setpoint=[(0.0, -30.0)])
+    assert e.value.parameter == "force_setpoint"
+    loop = pam.HybridLoop(force_setpoint=[(0.0, 30.0)])
+    with pytest.raises(pam.PamError) as e:
+        loop.set_force_setpoint([(0.0, 30.0), (5.0, -30.0)])
+    assert e.value.parameter == "force_setpoint"

@@ -48,8 +48,15 @@ extern "C" {
 /* Holding the safe command: the controller computed a non-finite command. */
 #define PAM_FAULT_NONFINITE_COMMAND 3
 /* Holding the safe command: a reading was finite but beyond any sensor's
- * range (|angle| > 2 pi, gauge pressure outside -1.5..15 bar, |load| > 1e5 N). */
+ * range (|angle| > 2 pi, gauge pressure outside vacuum (-1.013 bar)..15 bar,
+ * |load| > 1e5 N). */
 #define PAM_FAULT_MEASUREMENT_OUT_OF_RANGE 4
+/* Holding the safe command: an angle moved more in one tick than a joint at
+ * 20 rad/s can (an encoder glitch). */
+#define PAM_FAULT_ANGLE_JUMP 5
+/* Holding the safe command: the valves sat at a rail (0 or 10 V) for 0.25 s
+ * while the angle stayed within one encoder quantum (a frozen encoder). */
+#define PAM_FAULT_FROZEN_SENSOR 6
 
 #define PAM_CASCADE_SIZE 384
 #define PAM_CASCADE_ALIGN 8

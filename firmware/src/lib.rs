@@ -82,6 +82,12 @@ pub const PAM_FAULT_NONFINITE_COMMAND: i32 = 3;
 /// Holding the safe command: a reading was finite but beyond any sensor's
 /// range.
 pub const PAM_FAULT_MEASUREMENT_OUT_OF_RANGE: i32 = 4;
+/// Holding the safe command: an angle moved more in one tick than a joint
+/// at the plausible speed can.
+pub const PAM_FAULT_ANGLE_JUMP: i32 = 5;
+/// Holding the safe command: the valves sat at a rail while the angle
+/// stayed within one encoder quantum (a frozen encoder).
+pub const PAM_FAULT_FROZEN_SENSOR: i32 = 6;
 
 /// The fault code of a latched [`Fault`], `PAM_OK` when there is none.
 fn fault_code(fault: Option<Fault>) -> i32 {
@@ -91,6 +97,8 @@ fn fault_code(fault: Option<Fault>) -> i32 {
         Some(Fault::NonFiniteSetpoint) => PAM_FAULT_NONFINITE_SETPOINT,
         Some(Fault::NonFiniteCommand) => PAM_FAULT_NONFINITE_COMMAND,
         Some(Fault::MeasurementOutOfRange) => PAM_FAULT_MEASUREMENT_OUT_OF_RANGE,
+        Some(Fault::AngleJump) => PAM_FAULT_ANGLE_JUMP,
+        Some(Fault::FrozenSensor) => PAM_FAULT_FROZEN_SENSOR,
     }
 }
 

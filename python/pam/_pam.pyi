@@ -166,6 +166,8 @@ class CascadeLoop:
         mean_pressure_bar: float = 3.0,
         max_pressure_bar: float = 6.0,
         null_voltage: float = 5.0,
+        max_joint_speed: float = ...,  # pam_core MAX_JOINT_SPEED, 20 rad/s
+        frozen_time: float = ...,  # pam_core FROZEN_TIME, 0.25 s
     ) -> Self: ...
     @property
     def ts(self) -> float: ...

@@ -39,6 +39,10 @@ pub trait Readings<T: Real>: Finite + Recorded<T> + Copy + Debug {
     fn plausible_limits() -> Self::Limits;
     /// True when every reading lies inside `limits`.
     fn within(&self, limits: &Self::Limits) -> bool;
+    /// Every joint's readings, for the gate's per-joint watchdogs.
+    fn joints(&self) -> &[Measurements<T>];
+    /// The per-joint part of `limits`.
+    fn joint_limits(limits: &Self::Limits) -> &MeasurementLimits<T>;
     /// The report of a loop with nothing to report (NaN estimates).
     fn no_report() -> Self::Report;
 }
@@ -93,6 +97,12 @@ impl<T: Real> Readings<T> for Measurements<T> {
     }
     fn within(&self, limits: &MeasurementLimits<T>) -> bool {
         limits.contain(self)
+    }
+    fn joints(&self) -> &[Measurements<T>] {
+        core::slice::from_ref(self)
+    }
+    fn joint_limits(limits: &MeasurementLimits<T>) -> &MeasurementLimits<T> {
+        limits
     }
     fn no_report() -> Report<T> {
         Report::none()
@@ -153,6 +163,26 @@ impl<T: Real> Recorded<T> for Actuation<T> {
             self.pressure_ref.up,
             self.pressure_ref.down,
         ]);
+    }
+}
+
+/// A command as the gate's frozen-sensor watchdog sees it.
+pub trait Saturation {
+    /// True when the command drives some valve at a rail of its input.
+    fn at_rail(&self) -> bool;
+}
+
+/// A valve command at 0 V or 10 V ([`crate::plant::pneumatics::VALVE_MIN_VOLTS`],
+/// [`crate::plant::pneumatics::VALVE_MAX_VOLTS`]) is at a rail.
+impl<T: Real> Saturation for Actuation<T> {
+    fn at_rail(&self) -> bool {
+        let (lo, hi) = (
+            T::lit(crate::plant::pneumatics::VALVE_MIN_VOLTS),
+            T::lit(crate::plant::pneumatics::VALVE_MAX_VOLTS),
+        );
+        [self.valve.up, self.valve.down]
+            .iter()
+            .any(|&v| v <= lo || v >= hi)
     }
 }
 
@@ -248,6 +278,13 @@ pub enum Fault {
     /// A reading was finite but outside any range a sensor of the rig can
     /// report ([`MeasurementLimits`]): a broken sensor or a corrupted word.
     MeasurementOutOfRange,
+    /// An angle moved further in one tick than the fastest joint can
+    /// ([`MeasurementLimits::speed`]): an encoder glitch or a lost count.
+    AngleJump,
+    /// The valves sat at a rail while the angle did not move by more than
+    /// one encoder quantum for [`MeasurementLimits::frozen_time`]: the
+    /// encoder is frozen and the loop would drive the arm into its stop.
+    FrozenSensor,
 }
 
 /// The widest readings a loop accepts; anything beyond is a sensor fault,
@@ -257,13 +294,41 @@ pub enum Fault {
 pub struct MeasurementLimits<T> {
     /// Largest |angle| (rad).
     pub angle: T,
-    /// Lowest gauge pressure (Pa): below -1 atm is impossible.
+    /// Lowest gauge pressure (Pa): below vacuum, [`VACUUM_GAUGE_PA`], is
+    /// impossible, and a limit below it is rejected.
     pub pressure_min: T,
     /// Highest gauge pressure (Pa).
     pub pressure_max: T,
     /// Largest |load-cell force| (N).
     pub contact_force: T,
+    /// Fastest plausible joint speed (rad/s): an angle changing by more than
+    /// `speed * Ts` in one tick is [`Fault::AngleJump`].
+    pub speed: T,
+    /// How long (s) the valves may sit at a rail with the angle still (within
+    /// `quantum`) before [`Fault::FrozenSensor`]; rounded up to whole ticks.
+    pub frozen_time: T,
+    /// One encoder quantum (rad): a change of the angle by at most this much
+    /// is no change.
+    pub quantum: T,
 }
+
+/// Vacuum in gauge pressure (Pa): minus the rig's atmosphere, 1.013 bar
+/// absolute (`Pneumatics::standard`, docs/model.md §7). No pressure sensor
+/// of a working rig reads below it.
+pub const VACUUM_GAUGE_PA: f64 = -1.013e5;
+
+/// Fastest plausible joint speed by default (rad/s): 20 rad/s, the bound
+/// the rig's reliability issue sets (the seed 000 arm falls from stop to
+/// stop, 60 deg, in no less than about 0.2 s, well below 20 rad/s).
+pub const MAX_JOINT_SPEED: f64 = 20.0;
+
+/// How long (s) a rail with a still angle is tolerated by default: 0.25 s,
+/// the reliability issue's bound (docs/safety.md).
+pub const FROZEN_TIME: f64 = 0.25;
+
+/// One quantum of the seed 000 encoder (rad): 180 000 pulses per turn
+/// (seed 000 section 2).
+pub const ENCODER_QUANTUM: f64 = core::f64::consts::TAU / 180_000.0;
 
 impl<T: Real> ReadingLimits for MeasurementLimits<T> {
     /// Checks every field.
@@ -271,23 +336,34 @@ impl<T: Real> ReadingLimits for MeasurementLimits<T> {
         positive("angle_limit", self.angle)?;
         positive("pressure_max", self.pressure_max)?;
         crate::error::finite("pressure_min", self.pressure_min)?;
+        if self.pressure_min < T::lit(VACUUM_GAUGE_PA) {
+            return Err(Error::OutOfRange("pressure_min"));
+        }
         if self.pressure_min >= self.pressure_max {
             return Err(Error::Inconsistent("pressure_min"));
         }
         positive("contact_force_limit", self.contact_force)?;
+        positive("max_joint_speed", self.speed)?;
+        positive("frozen_time", self.frozen_time)?;
+        positive("encoder_quantum", self.quantum)?;
         Ok(self)
     }
 }
 
 impl<T: Real> MeasurementLimits<T> {
-    /// |angle| <= 2 pi, gauge pressure within -1.5..15 bar (every
-    /// pressure sensor on a 7 bar supply reads inside), |load cell| <= 1e5 N.
+    /// |angle| <= 2 pi, gauge pressure within vacuum (-1.013 bar) .. 15
+    /// bar (every pressure sensor on a 7 bar supply reads inside), |load
+    /// cell| <= 1e5 N; [`MAX_JOINT_SPEED`], [`FROZEN_TIME`] and
+    /// [`ENCODER_QUANTUM`] for the watchdogs.
     pub fn plausible() -> Self {
         Self {
             angle: T::two_pi(),
-            pressure_min: T::lit(-1.5e5),
+            pressure_min: T::lit(VACUUM_GAUGE_PA),
             pressure_max: T::lit(1.5e6),
             contact_force: T::lit(1.0e5),
+            speed: T::lit(MAX_JOINT_SPEED),
+            frozen_time: T::lit(FROZEN_TIME),
+            quantum: T::lit(ENCODER_QUANTUM),
         }
     }
 
@@ -433,6 +509,12 @@ impl<T: Real, const N: usize> Readings<T> for ArmMeasurements<T, N> {
             wrench: T::lit(1.0e5),
         }
     }
+    fn joints(&self) -> &[Measurements<T>] {
+        &self.joints
+    }
+    fn joint_limits(limits: &ArmLimits<T>) -> &MeasurementLimits<T> {
+        &limits.joint
+    }
     fn within(&self, limits: &ArmLimits<T>) -> bool {
         self.joints.iter().all(|m| limits.joint.contain(m))
             && self
@@ -523,6 +605,15 @@ impl<T: Real, const N: usize> Recorded<T> for ArmCommand<T, N> {
     }
 }
 
+/// Never: an arm's motor and passive joints hold their valves at 0 V, so a
+/// rail does not tell a saturated muscle; the frozen-sensor watchdog
+/// covers the one-joint loops (docs/safety.md).
+impl<T: Real, const N: usize> Saturation for ArmCommand<T, N> {
+    fn at_rail(&self) -> bool {
+        false
+    }
+}
+
 /// An arm is driven by the whole command (the plant ignores the references).
 impl<T: Copy, const N: usize> Drives<ArmCommand<T, N>> for ArmCommand<T, N> {
     #[inline]
@@ -571,7 +662,14 @@ pub struct ControlLoop<T: Real, S: Stage<T, M>, M: Readings<T> = Measurements<T>
     sample_time: T,
     safe: S::Out,
     limits: M::Limits,
+    /// [`MeasurementLimits::frozen_time`] in ticks.
+    frozen_ticks: u32,
     fault: Option<Fault>,
+    /// The readings of the last tick, for the rate check.
+    last: Option<M>,
+    /// While the command is at a rail: the readings the angle is compared
+    /// with and the ticks it has stayed within a quantum of them.
+    frozen: Option<(M, u32)>,
 }
 
 impl<T: Real, M: Readings<T>, S: Stage<T, M>> ControlLoop<T, S, M>
@@ -585,20 +683,67 @@ where
         if !safe.all_finite() {
             return Err(Error::NonFinite("safe_command"));
         }
-        Ok(Self {
+        Self {
             stages,
             sample_time,
             safe,
             limits: M::plausible_limits(),
+            frozen_ticks: 0,
             fault: None,
-        })
+            last: None,
+            frozen: None,
+        }
+        .with_measurement_limits(M::plausible_limits())
     }
 
     /// The same loop accepting readings within `limits` (default:
     /// [`Readings::plausible_limits`]).
     pub fn with_measurement_limits(mut self, limits: M::Limits) -> Result<Self, Error> {
         self.limits = limits.validated()?;
+        // ceil(frozen_time / Ts), saturating for absurdly long times
+        let ticks = M::joint_limits(&self.limits).frozen_time / self.sample_time;
+        self.frozen_ticks = ticks.ceil().as_f64() as u32;
         Ok(self)
+    }
+
+    /// The readings' fault, if any: non-finite, out of range, an angle
+    /// jump since the last tick, or a frozen angle under a railed command.
+    fn check(&mut self, meas: &M) -> Option<Fault> {
+        if !meas.all_finite() {
+            return Some(Fault::NonFiniteMeasurement);
+        }
+        if !meas.within(&self.limits) {
+            return Some(Fault::MeasurementOutOfRange);
+        }
+        let limits = M::joint_limits(&self.limits);
+        let dt = self.sample_time;
+        let jumped = self.last.is_some_and(|last| {
+            meas.joints()
+                .iter()
+                .zip(last.joints())
+                .any(|(now, before)| (now.angle - before.angle).abs() > limits.speed * dt)
+        });
+        self.last = Some(*meas);
+        if jumped {
+            return Some(Fault::AngleJump);
+        }
+        if let Some((anchor, ticks)) = self.frozen.as_mut() {
+            let still = meas
+                .joints()
+                .iter()
+                .zip(anchor.joints())
+                .all(|(now, then)| (now.angle - then.angle).abs() <= limits.quantum);
+            if still {
+                *ticks += 1;
+                if *ticks >= self.frozen_ticks {
+                    return Some(Fault::FrozenSensor);
+                }
+            } else {
+                *anchor = *meas;
+                *ticks = 0;
+            }
+        }
+        None
     }
     /// The stages.
     pub fn stages(&self) -> &S {
@@ -617,7 +762,7 @@ where
 impl<T: Real, M: Readings<T>, S: Stage<T, M>> Loop<T> for ControlLoop<T, S, M>
 where
     S::In: Finite,
-    S::Out: Finite,
+    S::Out: Finite + Saturation,
 {
     type Setpoint = S::In;
     type Measurements = M;
@@ -635,16 +780,17 @@ where
             self.fault = Some(Fault::NonFiniteSetpoint);
             return self.safe;
         }
-        if !meas.all_finite() {
-            self.fault = Some(Fault::NonFiniteMeasurement);
-            return self.safe;
-        }
-        if !meas.within(&self.limits) {
-            self.fault = Some(Fault::MeasurementOutOfRange);
+        if let Some(fault) = self.check(meas) {
+            self.fault = Some(fault);
             return self.safe;
         }
         let out = self.stages.step(setpoint, meas);
         if out.all_finite() {
+            if !out.at_rail() {
+                self.frozen = None;
+            } else if self.frozen.is_none() {
+                self.frozen = Some((*meas, 0));
+            }
             out
         } else {
             self.fault = Some(Fault::NonFiniteCommand);
@@ -655,6 +801,8 @@ where
     fn reset(&mut self) {
         self.stages.reset();
         self.fault = None;
+        self.last = None;
+        self.frozen = None;
     }
 
     fn fault(&self) -> Option<Fault> {

@@ -122,6 +122,8 @@ pub(crate) fn fault_name(fault: Fault) -> &'static str {
         Fault::NonFiniteSetpoint => "non_finite_setpoint",
         Fault::NonFiniteCommand => "non_finite_command",
         Fault::MeasurementOutOfRange => "measurement_out_of_range",
+        Fault::AngleJump => "angle_jump",
+        Fault::FrozenSensor => "frozen_sensor",
     }
 }
 

@@ -11,7 +11,9 @@
 
 use crate::control::pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
 use crate::error::{positive, Error};
-use crate::pipeline::{Actuation, Chain, ControlLoop, Measurements, MusclePair, Stage};
+use crate::pipeline::{
+    Actuation, Chain, ControlLoop, MeasurementLimits, Measurements, MusclePair, Stage,
+};
 use crate::plant::pneumatics::{null_swing, ValveConfig};
 use crate::real::{Real, DEG_PER_RAD, PA_PER_BAR};
 
@@ -206,6 +208,8 @@ pub struct CascadeConfig<T> {
     /// voltage would open the valve it means to close); the PI output
     /// swings `+/- min(null, 10 V - null)` ([`null_swing`]).
     pub null_voltage: T,
+    /// What the safety gate accepts as readings and its watchdogs' bounds.
+    pub limits: MeasurementLimits<T>,
 }
 
 impl<T: Real> CascadeConfig<T> {
@@ -288,7 +292,7 @@ impl<T: Real> CascadeConfig<T> {
     ) -> Result<ControlLoop<T, WithPressureLoops<S, T>>, Error> {
         let tail = self.pressure_stages()?;
         let stages = Chain::new(Chain::new(outer, tail.allocation), tail.pressure);
-        ControlLoop::new(stages, self.ts, tail.safe)
+        ControlLoop::new(stages, self.ts, tail.safe)?.with_measurement_limits(self.limits)
     }
 
     /// Checks that this loop drives `valve`: its null voltage must be the
@@ -348,7 +352,7 @@ impl<T: Real> ControlLoop<T, CascadeStages<T>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pipeline::{Fault, Loop};
+    use crate::pipeline::{Fault, Loop, Saturation};
 
     fn meas<T: Real>(angle_deg: f64, p_up_bar: f64, p_down_bar: f64) -> Measurements<T> {
         Measurements {
@@ -492,6 +496,66 @@ mod tests {
             c.check_valve(&valve),
             Err(Error::Inconsistent("null_voltage"))
         );
+    }
+
+    /// Reliability issue, defect 2: -1.4 bar gauge (below vacuum) passed.
+    #[test]
+    fn a_pressure_below_vacuum_is_a_range_fault() {
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        l.tick(0.5, &meas(30.0, 3.0, -1.0));
+        assert_eq!(l.fault(), None);
+        l.tick(0.5, &meas(30.0, 3.0, -1.4));
+        assert_eq!(l.fault(), Some(Fault::MeasurementOutOfRange));
+        let mut limits = crate::pipeline::MeasurementLimits::plausible();
+        limits.pressure_min = -1.5e5;
+        assert_eq!(
+            l.with_measurement_limits(limits).err(),
+            Some(Error::OutOfRange("pressure_min"))
+        );
+    }
+
+    /// Reliability issue, defect 2: a 90 deg encoder jump in one tick passed.
+    #[test]
+    fn a_ninety_degree_jump_in_one_tick_is_a_fault() {
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        // 20 rad/s for 2 ms: 2.3 deg a tick is still plausible
+        l.tick(0.5, &meas(30.0, 3.0, 3.0));
+        l.tick(0.5, &meas(32.2, 3.0, 3.0));
+        assert_eq!(l.fault(), None);
+        let a = l.tick(0.5, &meas(122.2, 3.0, 3.0));
+        assert_eq!(l.fault(), Some(Fault::AngleJump));
+        assert_eq!(a.valve, MusclePair::both(5.0));
+        // a reset forgets the last reading
+        l.reset();
+        l.tick(0.5, &meas(30.0, 3.0, 3.0));
+        assert_eq!(l.fault(), None);
+    }
+
+    /// Reliability issue, defect 2: a frozen encoder under saturated valves
+    /// drove the arm into its stop. 0.25 s at 2 ms is 125 ticks.
+    #[test]
+    fn a_frozen_encoder_under_railed_valves_latches_a_fault() {
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        // 30 deg short of the set-point, empty lower muscle: rails at once
+        for k in 0..125 {
+            let a = l.tick(60f64.to_radians(), &meas(30.0, 3.0, 0.0));
+            assert!(a.at_rail());
+            assert_eq!(l.fault(), None, "tick {k}");
+        }
+        l.tick(60f64.to_radians(), &meas(30.0, 3.0, 0.0));
+        assert_eq!(l.fault(), Some(Fault::FrozenSensor));
+        // an angle that moves more than a quantum a tick keeps it running
+        l.reset();
+        for k in 0..500 {
+            l.tick(60f64.to_radians(), &meas(30.0 + 0.01 * k as f64, 3.0, 0.0));
+        }
+        assert_eq!(l.fault(), None);
+        // and so do still readings under a command off the rails
+        l.reset();
+        for _ in 0..500 {
+            l.tick(30f64.to_radians(), &meas(30.0, 3.0, 3.0));
+        }
+        assert_eq!(l.fault(), None);
     }
 
     #[test]

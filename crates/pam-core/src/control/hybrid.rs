@@ -86,6 +86,7 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> HybridConfig<T, M, G> {
         c.check_sample_time("estimator.ts", self.estimator.differentiator.ts)?;
         c.check_sample_time("force.ts", self.force.ts)?;
         c.check_sample_time("force_setpoint.ts", self.force_setpoint.ts())?;
+        check_push(&self.force_setpoint)?;
         let observer = &self.estimator.observer;
         let release_time = T::lit(f64::from(observer.leave_samples)) * c.ts;
         if positive("force_slope", self.force_slope)? * release_time <= observer.leave_force {
@@ -234,11 +235,22 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> ControlLoop<T, HybridStage
         if (schedule.ts() - ts).abs() > T::lit(1e-6) * ts {
             return Err(Error::Inconsistent("force_setpoint.ts"));
         }
+        check_push(&schedule)?;
         let stage = self.stages_mut().first_mut().first_mut();
         stage.force_setpoint = schedule;
         stage.force_setpoint.reset();
         Ok(())
     }
+}
+
+/// Checks that every force of `schedule` is a push (N, >= 0): the force
+/// estimate is the push on the obstacle (docs/interaction.md §1, eq. 6 as
+/// pam reads it) and a muscle rig can push on the stop but not pull on it.
+fn check_push<T: Real>(schedule: &ForceSetpoint<T>) -> Result<(), Error> {
+    if schedule.values().any(|f| f < T::zero()) {
+        return Err(Error::Negative("force_setpoint"));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -262,6 +274,29 @@ mod tests {
             pressure_down: T::lit(p_down),
             contact_force: T::zero(),
         }
+    }
+
+    /// Reliability issue, defect 2: a pulling force set-point was accepted.
+    #[test]
+    fn a_pulling_force_setpoint_is_rejected() {
+        let mut cfg =
+            HybridConfig::seed000(HybridEstimatorConfig::seed000(model::<f64>())).unwrap();
+        let ts = cfg.cascade.ts;
+        let pull = ForceSetpoint::new(30.0, ts)
+            .unwrap()
+            .then_at(5.0, -30.0)
+            .unwrap();
+        let mut l = cfg.build().unwrap();
+        assert_eq!(
+            l.set_force_setpoint(pull),
+            Err(Error::Negative("force_setpoint"))
+        );
+        cfg.force_setpoint = pull;
+        assert_eq!(cfg.build().err(), Some(Error::Negative("force_setpoint")));
+        cfg.force_setpoint = ForceSetpoint::new(-30.0, ts).unwrap();
+        assert_eq!(cfg.build().err(), Some(Error::Negative("force_setpoint")));
+        cfg.force_setpoint = ForceSetpoint::new(0.0, ts).unwrap();
+        assert!(cfg.build().is_ok());
     }
 
     fn switches_without_a_bump<T: Real>() {

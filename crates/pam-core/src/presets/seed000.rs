@@ -17,6 +17,7 @@ use crate::estimate::estimator::{
     ContactObserverConfig, DifferentiatorConfig, HybridEstimatorConfig, RigModel,
 };
 use crate::estimate::tipmass::CalibrationConfig;
+use crate::pipeline::MeasurementLimits;
 use crate::plant::actuator::{MuscleJoint, MuscleJointConfig};
 use crate::plant::hysteresis::MaxwellSlipConfig;
 use crate::plant::muscle::{Dmsp20, MuscleModel};
@@ -279,6 +280,7 @@ impl<T: Real> CascadeConfig<T> {
             mean_pressure_bar: T::lit(3.0),
             max_pressure_bar: T::lit(6.0),
             null_voltage: T::lit(5.0),
+            limits: MeasurementLimits::plausible(),
         }
     }
 }

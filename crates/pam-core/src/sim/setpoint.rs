@@ -92,6 +92,12 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
         Ok(self)
     }
 
+    /// Every value the set-point can take: the initial value and each
+    /// target (the slope limit only moves between them).
+    pub fn values(&self) -> impl Iterator<Item = T> + '_ {
+        core::iter::once(self.initial).chain(self.targets.iter().take(self.len).copied())
+    }
+
     /// Appends a target taking effect at `time` (s). Times must not decrease.
     pub fn then_at(mut self, time: T, target: T) -> Result<Self, Error> {
         non_negative("time", time)?;

@@ -5,6 +5,7 @@ use crate::{bad, KernelError};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
 use pam_core::control::cascade::{CascadeConfig, CascadePositionLoop};
 use pam_core::control::pid::{AntiWindup, Pid, PidConfig};
+use pam_core::pipeline::MeasurementLimits;
 use pyo3::prelude::*;
 
 /// A discrete PID (see pam-core's `pid` module for the exact update).
@@ -136,7 +137,8 @@ loop_pymethods!(PyCascadeLoop {
     #[new]
     #[pyo3(signature = (*, ts = 0.002, position_gains = (0.21, 1.2, 0.04), position_derivative_filter = 0.01,
         position_derivative_on = "error", pressure_gains = (4.0, 4.0), mean_pressure_bar = 3.0,
-        max_pressure_bar = 6.0, null_voltage = 5.0))]
+        max_pressure_bar = 6.0, null_voltage = 5.0, max_joint_speed = pam_core::pipeline::MAX_JOINT_SPEED,
+        frozen_time = pam_core::pipeline::FROZEN_TIME))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         ts: f64,
@@ -147,6 +149,8 @@ loop_pymethods!(PyCascadeLoop {
         mean_pressure_bar: f64,
         max_pressure_bar: f64,
         null_voltage: f64,
+        max_joint_speed: f64,
+        frozen_time: f64,
     ) -> PyResult<Self> {
         let config = CascadeConfig {
             ts,
@@ -160,6 +164,11 @@ loop_pymethods!(PyCascadeLoop {
             mean_pressure_bar,
             max_pressure_bar,
             null_voltage,
+            limits: MeasurementLimits {
+                speed: max_joint_speed,
+                frozen_time,
+                ..MeasurementLimits::plausible()
+            },
         };
         let inner = config.build().map_err(KernelError)?;
         Ok(Self { config, inner })
