@@ -277,6 +277,13 @@ def test_cascade_bad_measurement_gives_safe_command(slot, bad):
     args = [31.0, 30.0, 3.0, 3.0]
     args[slot] = bad
     a = loop.step(*args)
+    if slot == 1:
+        # a bad encoder: the default safe state holds the last pressures
+        # (docs/safety.md), closing the valves only on a bad pressure reading
+        assert (a.pressure_ref_up_bar, a.pressure_ref_down_bar) == pytest.approx((2.79, 3.21))
+        assert 0.0 <= a.valve_up <= 10.0 and 0.0 <= a.valve_down <= 10.0
+        args[2] = NAN
+        a = loop.step(*args)
     assert (a.valve_up, a.valve_down) == (5.0, 5.0)
     assert loop.fault == "non_finite_measurement"
     # latched until reset
@@ -415,7 +422,8 @@ def test_fuzz_cascade_never_sends_nan_to_the_valves(kw, ticks, preset):
         "null_voltage": {"null_voltage"},
     }
     allowed = set().union(*(names[k] for k in kw)) if kw else set()
-    loop = check(pam.CascadeLoop, allowed=allowed, **kw)
+    # the closed hold: the held pressures are tests/test_safety.py's
+    loop = check(pam.CascadeLoop, allowed=allowed, safe_state="hold_closed", **kw)
     if loop is None:
         return
     check(loop.preset_pressure_difference, preset, allowed={"dp_bar"})

@@ -88,3 +88,44 @@ def test_a_pulling_force_setpoint_is_rejected():
     with pytest.raises(pam.PamError) as e:
         loop.set_force_setpoint([(0.0, 30.0), (5.0, -30.0)])
     assert e.value.parameter == "force_setpoint"
+
+
+# -- 3. the safe states (sag over 10 s in simulation: crates/pam-core sim tests)
+
+
+def faulted(safe_state=None):
+    loop = pam.CascadeLoop() if safe_state is None else pam.CascadeLoop(safe_state=safe_state)
+    good = loop.step(34.0, 30.0, 4.0, 2.0)
+    return loop, good, loop.step(34.0, math.nan, 4.0, 2.0)  # the encoder dies
+
+
+def test_hold_closed_puts_both_valves_at_null():
+    loop, _, a = faulted("hold_closed")
+    assert loop.fault == "non_finite_measurement"
+    assert (a.valve_up, a.valve_down) == (5.0, 5.0)
+
+
+def test_vent_exhausts_both_muscles():
+    _, _, a = faulted("vent")
+    assert (a.valve_up, a.valve_down) == (0.0, 0.0)
+    assert (a.pressure_ref_up_bar, a.pressure_ref_down_bar) == (0.0, 0.0)
+
+
+def test_hold_pressure_is_the_default_and_tracks_the_last_references():
+    loop, good, a = faulted("hold_pressure")
+    _, _, default = faulted()
+    assert (pam.CascadeLoop().step(34.0, math.nan, 4.0, 2.0).valve_up) == 5.0  # no good tick yet: closed
+    assert (default.valve_up, default.valve_down) == (a.valve_up, a.valve_down)
+    assert (a.pressure_ref_up_bar, a.pressure_ref_down_bar) == (good.pressure_ref_up_bar, good.pressure_ref_down_bar)
+    assert a.valve_up < 5.0 < a.valve_down  # up above its reference, down below
+    # a faulty pressure reading falls back to the closed hold, for good
+    a = loop.step(34.0, 30.0, 4.0, -3.0)
+    assert (a.valve_up, a.valve_down) == (5.0, 5.0)
+    a = loop.step(34.0, 30.0, 4.0, 2.0)
+    assert (a.valve_up, a.valve_down) == (5.0, 5.0)
+
+
+def test_a_bad_safe_state_is_named():
+    with pytest.raises(pam.PamError) as e:
+        pam.CascadeLoop(safe_state="float")
+    assert e.value.parameter == "safe_state"

@@ -5,6 +5,7 @@
 use core::mem::{align_of, size_of};
 
 use pam_core::control::cascade::{CascadeConfig, CascadePositionLoop};
+use pam_core::pipeline::SafeState;
 use pam_core::pipeline::{Loop, Measurements};
 
 use crate::{
@@ -102,6 +103,9 @@ pub unsafe extern "C" fn pam_cascade_init(out: *mut PamCascade, ts_s: f32) -> i3
     } else {
         let mut config = CascadeConfig::<f32>::seed000();
         config.ts = ts_s;
+        // The C ABI offers no safe-state choice yet: it keeps the closed
+        // hold its header documents (docs/safety.md).
+        config.safe_state = SafeState::HoldClosed;
         let p0 = config.mean_pressure_bar * 1.0e5;
         match config.build() {
             Ok(cascade) => {

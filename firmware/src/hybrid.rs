@@ -126,6 +126,9 @@ fn build(ts: f32, tip_mass: f32, f1: f32, t_switch: f32, f2: f32) -> Result<Hybr
     let config = || -> Result<Hybrid, pam_core::Error> {
         let model = RigModel::seed000(tip_mass)?;
         let mut c = HybridConfig::seed000(HybridEstimatorConfig::seed000(model))?;
+        // The C ABI offers no safe-state choice yet: it keeps the closed
+        // hold its header documents (docs/safety.md).
+        c.cascade.safe_state = pam_core::pipeline::SafeState::HoldClosed;
         // One sample time everywhere (build() checks they agree).
         c.cascade.ts = ts;
         c.estimator.differentiator.ts = ts;

@@ -168,6 +168,7 @@ class CascadeLoop:
         null_voltage: float = 5.0,
         max_joint_speed: float = ...,  # pam_core MAX_JOINT_SPEED, 20 rad/s
         frozen_time: float = ...,  # pam_core FROZEN_TIME, 0.25 s
+        safe_state: Literal["hold_closed", "vent", "hold_pressure"] = "hold_pressure",
     ) -> Self: ...
     @property
     def ts(self) -> float: ...

@@ -215,6 +215,28 @@ pub trait Stage<T: Real, M: Readings<T> = Measurements<T>> {
     fn report(&self) -> Option<M::Report> {
         None
     }
+    /// The command while a fault is latched, if this stage holds by
+    /// control ([`SafeState::HoldPressure`]: the pressure loops on their
+    /// last references); `None` holds the loop's fixed safe command.
+    fn hold(&mut self, _meas: &M) -> Option<Self::Out> {
+        None
+    }
+}
+
+/// What a loop does while a fault is latched (docs/safety.md).
+#[derive(Copy, Clone, Debug, PartialEq, Eq)]
+pub enum SafeState {
+    /// Both valves at their null: closed, but the valves leak, so a loaded
+    /// arm sags (about 18 deg in 10 s on the seed 000 rig).
+    HoldClosed,
+    /// Both valves to exhaust (0 V): the muscles deflate and the arm drops
+    /// to where gravity and the empty muscles balance.
+    Vent,
+    /// The pressure loops keep tracking the last good pressure references
+    /// while the pressure readings are valid; [`SafeState::HoldClosed`]
+    /// once a pressure reading is not, or when the references came from a
+    /// frozen encoder ([`Fault::FrozenSensor`]).
+    HoldPressure,
 }
 
 /// Two stages in series; `B` consumes what `A` produces.
@@ -263,6 +285,10 @@ impl<T: Real, M: Readings<T>, A: Stage<T, M>, B: Stage<T, M, In = A::Out>> Stage
     }
     fn report(&self) -> Option<M::Report> {
         self.first.report().or_else(|| self.second.report())
+    }
+    /// The last stage gives the command, so it holds.
+    fn hold(&mut self, meas: &M) -> Option<B::Out> {
+        self.second.hold(meas)
     }
 }
 
@@ -651,11 +677,14 @@ pub trait Loop<T: Real> {
 /// A chain of stages from set-point to command, behind a safety gate.
 ///
 /// A non-finite set-point or reading, a reading outside its limits
-/// ([`Readings::within`]), or a non-finite computed command, latches a
-/// [`Fault`]: from then on the loop outputs its safe command (for the seed
-/// 000 loops both valves at their closed null voltage, so the muscles hold
-/// their air; for an arm every joint's) until [`Loop::reset`]. NaN never
-/// reaches an actuator, and a bad reading of any joint holds them all.
+/// ([`Readings::within`]), an angle jump, a frozen angle under a railed
+/// command, or a non-finite computed command, latches a [`Fault`]: from
+/// then on the loop holds its [`SafeState`] until [`Loop::reset`]: the
+/// stages' hold ([`Stage::hold`]) while this tick's pressures are valid,
+/// else its fixed safe command (for the seed 000 loops both valves at their
+/// null, or at 0 V to vent; for an arm every joint's). NaN never reaches an
+/// actuator, and a bad reading of any joint holds them all
+/// (docs/safety.md).
 #[derive(Copy, Clone, Debug)]
 pub struct ControlLoop<T: Real, S: Stage<T, M>, M: Readings<T> = Measurements<T>> {
     stages: S,
@@ -670,6 +699,9 @@ pub struct ControlLoop<T: Real, S: Stage<T, M>, M: Readings<T> = Measurements<T>
     /// While the command is at a rail: the readings the angle is compared
     /// with and the ticks it has stayed within a quantum of them.
     frozen: Option<(M, u32)>,
+    /// True once a latched fault holds the fixed safe command for good
+    /// (a pressure reading failed, or the stages could not hold).
+    fallen_back: bool,
 }
 
 impl<T: Real, M: Readings<T>, S: Stage<T, M>> ControlLoop<T, S, M>
@@ -692,6 +724,7 @@ where
             fault: None,
             last: None,
             frozen: None,
+            fallen_back: false,
         }
         .with_measurement_limits(M::plausible_limits())
     }
@@ -704,6 +737,29 @@ where
         let ticks = M::joint_limits(&self.limits).frozen_time / self.sample_time;
         self.frozen_ticks = ticks.ceil().as_f64() as u32;
         Ok(self)
+    }
+
+    /// The command while `fault` is latched: the stages' hold while it is
+    /// finite and this tick's pressures are finite and inside the limits
+    /// (and the fault is not a frozen encoder, whose railed ticks left
+    /// references of no use); else, from then on, the fixed safe command.
+    fn held(&mut self, fault: Fault, meas: &M) -> S::Out {
+        if !self.fallen_back && fault != Fault::FrozenSensor {
+            let limits = M::joint_limits(&self.limits);
+            let valid =
+                |p: T| p.is_finite() && p >= limits.pressure_min && p <= limits.pressure_max;
+            let pressures = meas
+                .joints()
+                .iter()
+                .all(|m| valid(m.pressure_up) && valid(m.pressure_down));
+            if pressures {
+                if let Some(out) = self.stages.hold(meas).filter(Finite::all_finite) {
+                    return out;
+                }
+            }
+        }
+        self.fallen_back = true;
+        self.safe
     }
 
     /// The readings' fault, if any: non-finite, out of range, an angle
@@ -773,16 +829,16 @@ where
     }
 
     fn tick(&mut self, setpoint: S::In, meas: &M) -> S::Out {
-        if self.fault.is_some() {
-            return self.safe;
+        if let Some(fault) = self.fault {
+            return self.held(fault, meas);
         }
         if !setpoint.all_finite() {
             self.fault = Some(Fault::NonFiniteSetpoint);
-            return self.safe;
+            return self.held(Fault::NonFiniteSetpoint, meas);
         }
         if let Some(fault) = self.check(meas) {
             self.fault = Some(fault);
-            return self.safe;
+            return self.held(fault, meas);
         }
         let out = self.stages.step(setpoint, meas);
         if out.all_finite() {
@@ -794,7 +850,7 @@ where
             out
         } else {
             self.fault = Some(Fault::NonFiniteCommand);
-            self.safe
+            self.held(Fault::NonFiniteCommand, meas)
         }
     }
 
@@ -803,6 +859,7 @@ where
         self.fault = None;
         self.last = None;
         self.frozen = None;
+        self.fallen_back = false;
     }
 
     fn fault(&self) -> Option<Fault> {

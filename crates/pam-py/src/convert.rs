@@ -6,6 +6,7 @@ use nalgebra::{Matrix3, Vector3};
 use numpy::ndarray::{ArrayD, Zip};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayDyn, PyArrayLike1, PyArrayLikeDyn};
 use pam_core::control::pid::DerivativeOn;
+use pam_core::pipeline::SafeState;
 use pam_core::plant::rig::RigState;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -30,6 +31,19 @@ pub(crate) fn derivative_on(parameter: &'static str, name: &str) -> PyResult<Der
         "error" => Ok(DerivativeOn::Error),
         "measurement" => Ok(DerivativeOn::Measurement),
         _ => Err(bad(parameter, "must be 'error' or 'measurement'")),
+    }
+}
+
+/// A loop's safe state from its Python name (docs/safety.md).
+pub(crate) fn safe_state(name: &str) -> PyResult<SafeState> {
+    match name {
+        "hold_closed" => Ok(SafeState::HoldClosed),
+        "vent" => Ok(SafeState::Vent),
+        "hold_pressure" => Ok(SafeState::HoldPressure),
+        _ => Err(bad(
+            "safe_state",
+            "must be 'hold_closed', 'vent' or 'hold_pressure'",
+        )),
     }
 }
 

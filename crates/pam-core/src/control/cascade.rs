@@ -12,9 +12,9 @@
 use crate::control::pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
 use crate::error::{positive, Error};
 use crate::pipeline::{
-    Actuation, Chain, ControlLoop, MeasurementLimits, Measurements, MusclePair, Stage,
+    Actuation, Chain, ControlLoop, MeasurementLimits, Measurements, MusclePair, SafeState, Stage,
 };
-use crate::plant::pneumatics::{null_swing, ValveConfig};
+use crate::plant::pneumatics::{null_swing, ValveConfig, VALVE_MIN_VOLTS};
 use crate::real::{Real, DEG_PER_RAD, PA_PER_BAR};
 
 /// Outer position loop: set-point angle (rad) in, `dP` (Pa) out. Its PID
@@ -115,14 +115,23 @@ pub struct PressureLoops<T> {
     up: Pid<T>,
     down: Pid<T>,
     null_voltage: T,
+    safe_state: SafeState,
+    /// The last finite references, which [`SafeState::HoldPressure`] holds.
+    last: Option<MusclePair<T>>,
 }
 
 impl<T: Real> PressureLoops<T> {
     /// Both muscles with `config`; `null_voltage` (V) is added to the PI
     /// output. The PI's output limits must lie within `+/- null_swing`
     /// (V, [`null_swing`]), so that no command leaves the valve's input
-    /// range; wider limits are `Inconsistent("null_voltage")`.
-    pub fn new(config: PidConfig<T>, null_voltage: T) -> Result<Self, Error> {
+    /// range; wider limits are `Inconsistent("null_voltage")`. With
+    /// `safe_state` [`SafeState::HoldPressure`] the loops hold their last
+    /// references while a fault is latched ([`Stage::hold`]).
+    pub fn new(
+        config: PidConfig<T>,
+        null_voltage: T,
+        safe_state: SafeState,
+    ) -> Result<Self, Error> {
         let swing = null_swing(null_voltage)?;
         let (lo, hi) = config.limits();
         if lo < -swing || hi > swing {
@@ -132,6 +141,8 @@ impl<T: Real> PressureLoops<T> {
             up: Pid::new(config),
             down: Pid::new(config),
             null_voltage,
+            safe_state,
+            last: None,
         })
     }
     /// The valves' closed voltage (V).
@@ -149,6 +160,9 @@ impl<T: Real> Stage<T> for PressureLoops<T> {
         let down = self
             .down
             .update(reference.down / bar, meas.pressure_down / bar);
+        if reference.up.is_finite() && reference.down.is_finite() {
+            self.last = Some(reference);
+        }
         Actuation {
             valve: MusclePair {
                 up: self.null_voltage + up,
@@ -160,6 +174,15 @@ impl<T: Real> Stage<T> for PressureLoops<T> {
     fn reset(&mut self) {
         self.up.reset();
         self.down.reset();
+        self.last = None;
+    }
+    /// [`SafeState::HoldPressure`]: the PIs on the last finite references.
+    fn hold(&mut self, meas: &Measurements<T>) -> Option<Actuation<T>> {
+        let reference = match self.safe_state {
+            SafeState::HoldPressure => self.last?,
+            SafeState::HoldClosed | SafeState::Vent => return None,
+        };
+        Some(self.step(reference, meas))
     }
 }
 
@@ -171,7 +194,10 @@ pub struct PressureTail<T> {
     pub allocation: CoContraction<T>,
     /// One PI per muscle.
     pub pressure: PressureLoops<T>,
-    /// Both valves at the null voltage, the references at `P0`.
+    /// The fixed safe command: both valves at the null voltage, the
+    /// references at `P0` ([`SafeState::HoldClosed`], and
+    /// [`SafeState::HoldPressure`]'s fallback); both at 0 V, the references
+    /// at zero ([`SafeState::Vent`]).
     pub safe: Actuation<T>,
 }
 
@@ -210,6 +236,8 @@ pub struct CascadeConfig<T> {
     pub null_voltage: T,
     /// What the safety gate accepts as readings and its watchdogs' bounds.
     pub limits: MeasurementLimits<T>,
+    /// What the loop does while a fault is latched (docs/safety.md).
+    pub safe_state: SafeState,
 }
 
 impl<T: Real> CascadeConfig<T> {
@@ -269,15 +297,20 @@ impl<T: Real> CascadeConfig<T> {
                     _ => "max_pressure_bar",
                 })
             })?;
-        let hold = MusclePair::both(null);
-        let p0_pa = MusclePair::both(p0 * bar);
+        let safe = match self.safe_state {
+            SafeState::HoldClosed | SafeState::HoldPressure => Actuation {
+                valve: MusclePair::both(null),
+                pressure_ref: MusclePair::both(p0 * bar),
+            },
+            SafeState::Vent => Actuation {
+                valve: MusclePair::both(T::lit(VALVE_MIN_VOLTS)),
+                pressure_ref: MusclePair::both(T::zero()),
+            },
+        };
         Ok(PressureTail {
             allocation,
-            pressure: PressureLoops::new(pressure, null)?,
-            safe: Actuation {
-                valve: hold,
-                pressure_ref: p0_pa,
-            },
+            pressure: PressureLoops::new(pressure, null, self.safe_state)?,
+            safe,
         })
     }
 
@@ -352,7 +385,7 @@ impl<T: Real> ControlLoop<T, CascadeStages<T>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pipeline::{Fault, Loop, Saturation};
+    use crate::pipeline::{Fault, Loop, SafeState, Saturation};
 
     fn meas<T: Real>(angle_deg: f64, p_up_bar: f64, p_down_bar: f64) -> Measurements<T> {
         Measurements {
@@ -476,7 +509,7 @@ mod tests {
             .build()
             .unwrap();
         assert_eq!(
-            PressureLoops::new(wide, 5.0).err(),
+            PressureLoops::new(wide, 5.0, SafeState::HoldClosed).err(),
             Some(Error::Inconsistent("null_voltage"))
         );
     }
@@ -524,7 +557,11 @@ mod tests {
         assert_eq!(l.fault(), None);
         let a = l.tick(0.5, &meas(122.2, 3.0, 3.0));
         assert_eq!(l.fault(), Some(Fault::AngleJump));
-        assert_eq!(a.valve, MusclePair::both(5.0));
+        // the default safe state holds the pressures of the last good tick
+        assert_eq!(
+            a.pressure_ref,
+            l.tick(0.5, &meas(30.0, 3.0, 3.0)).pressure_ref
+        );
         // a reset forgets the last reading
         l.reset();
         l.tick(0.5, &meas(30.0, 3.0, 3.0));
@@ -556,6 +593,46 @@ mod tests {
             l.tick(30f64.to_radians(), &meas(30.0, 3.0, 3.0));
         }
         assert_eq!(l.fault(), None);
+    }
+
+    /// Reliability issue, defect 3: each safe state on the ticks.
+    #[test]
+    fn each_safe_state_on_the_ticks() {
+        let build = |safe_state| {
+            CascadeConfig::<f64> {
+                safe_state,
+                ..CascadeConfig::seed000()
+            }
+            .build()
+            .unwrap()
+        };
+        let good = meas::<f64>(30.0, 4.0, 2.0);
+        let mut closed = build(SafeState::HoldClosed);
+        closed.tick(0.6, &good);
+        assert_eq!(closed.tick(f64::NAN, &good).valve, MusclePair::both(5.0));
+        let mut vent = build(SafeState::Vent);
+        vent.tick(0.6, &good);
+        assert_eq!(vent.tick(f64::NAN, &good).valve, MusclePair::both(0.0));
+        // held pressures: the PIs keep tracking the last good references
+        let mut hold = build(SafeState::HoldPressure);
+        let last = hold.tick(0.6, &good).pressure_ref;
+        let a = hold.tick(f64::NAN, &good);
+        assert_eq!(hold.fault(), Some(Fault::NonFiniteSetpoint));
+        assert_eq!(a.pressure_ref, last);
+        // the upper muscle is above its reference: it exhausts
+        assert!(a.valve.up < 5.0 && a.valve.down > 5.0);
+        // a bad pressure reading closes the valves, for good
+        let mut m = good;
+        m.pressure_up = -2e5;
+        assert_eq!(hold.tick(0.6, &m).valve, MusclePair::both(5.0));
+        assert_eq!(hold.tick(0.6, &good).valve, MusclePair::both(5.0));
+        // a frozen encoder's references are of no use: closed
+        let mut hold = build(SafeState::HoldPressure);
+        while hold.fault().is_none() {
+            hold.tick(60f64.to_radians(), &meas(30.0, 3.0, 0.0));
+        }
+        assert_eq!(hold.fault(), Some(Fault::FrozenSensor));
+        assert_eq!(hold.tick(0.6, &good).valve, MusclePair::both(5.0));
     }
 
     #[test]

@@ -849,7 +849,12 @@ mod tests {
             (0.1f64..1.1, 0.1f64..1.1, 1.0e5f64..5e5, 1.0e5f64..5e5), 1..40)) {
             let arm = seed003_arm::<f64>().unwrap();
             let crate::plant::arm::JointActuator::Muscle(model) = arm.joints()[1].actuator else { unreachable!() };
-            let cascade = CascadeConfig::<f64>::seed000();
+            // random readings jump: both latch AngleJump, and the arm's
+            // gate holds closed
+            let cascade = CascadeConfig::<f64> {
+                safe_state: crate::pipeline::SafeState::HoldClosed,
+                ..CascadeConfig::seed000()
+            };
             let mut reference = cascade.build().unwrap();
             let config = JointSpaceConfig::new(
                 cascade.ts,

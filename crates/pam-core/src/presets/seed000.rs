@@ -17,7 +17,7 @@ use crate::estimate::estimator::{
     ContactObserverConfig, DifferentiatorConfig, HybridEstimatorConfig, RigModel,
 };
 use crate::estimate::tipmass::CalibrationConfig;
-use crate::pipeline::MeasurementLimits;
+use crate::pipeline::{MeasurementLimits, SafeState};
 use crate::plant::actuator::{MuscleJoint, MuscleJointConfig};
 use crate::plant::hysteresis::MaxwellSlipConfig;
 use crate::plant::muscle::{Dmsp20, MuscleModel};
@@ -281,6 +281,7 @@ impl<T: Real> CascadeConfig<T> {
             max_pressure_bar: T::lit(6.0),
             null_voltage: T::lit(5.0),
             limits: MeasurementLimits::plausible(),
+            safe_state: SafeState::HoldPressure,
         }
     }
 }

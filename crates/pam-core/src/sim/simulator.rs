@@ -213,8 +213,10 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
 mod tests {
     use super::*;
     use crate::control::cascade::CascadeConfig;
+    use crate::pipeline::{Fault, Loop, Measurements, SafeState};
     use crate::plant::rig::RigConfig;
     use crate::presets::seed000::Seed000Rig;
+    use crate::sim::sensors::SensorModel;
     use crate::sim::sensors::{SensorConfig, Sensors};
     use crate::sim::setpoint::Setpoint;
 
@@ -251,6 +253,96 @@ mod tests {
             .collect();
         let t_end = trace.column("time", 0).unwrap().last().unwrap().as_f64();
         (angle, t_end)
+    }
+
+    /// The seed 000 sensors, with one reading dying (NaN) after `at` ticks.
+    struct Dies {
+        sensors: Sensors<f64>,
+        ticks: usize,
+        at: usize,
+        pressure: bool,
+    }
+
+    impl SensorModel<Measurements<f64>> for Dies {
+        fn read(&mut self, truth: &Measurements<f64>) -> Measurements<f64> {
+            let mut m = self.sensors.read(truth);
+            self.ticks += 1;
+            if self.ticks > self.at {
+                if self.pressure {
+                    m.pressure_up = f64::NAN;
+                } else {
+                    m.angle = f64::NAN;
+                }
+            }
+            m
+        }
+    }
+
+    /// The true angle (deg) at the fault and 10 s later, and the latched
+    /// fault, for the seed 000 cascade holding 40 deg with 3 kg when its
+    /// encoder (or its upper pressure sensor) dies after 1 s.
+    fn sag(safe_state: SafeState, pressure: bool) -> (f64, f64, Option<Fault>) {
+        let rig = Seed000Rig::new(RigConfig::seed000(3.0).unwrap()).unwrap();
+        let sensors = Dies {
+            sensors: Sensors::new(SensorConfig::seed000()).unwrap(),
+            ticks: 0,
+            at: 500,
+            pressure,
+        };
+        let mut sim = Simulator::new(rig, sensors, DEFAULT_PLANT_DT).unwrap();
+        let cfg = CascadeConfig {
+            safe_state,
+            ..CascadeConfig::<f64>::seed000()
+        };
+        let mut control = cfg.build().unwrap();
+        let start = 40f64.to_radians();
+        let (mut x, dp) = sim.plant().equilibrium(start, 3e5).unwrap();
+        control.preset_pressure_difference(dp).unwrap();
+        let mut sp: Setpoint<f64, 2> = Setpoint::new(start, cfg.ts).unwrap();
+        const TICKS: usize = 5500;
+        let every = 500;
+        let layout = sim.layout(&control, &sp);
+        let mut data = vec![0.0; layout.width() * Trace::<f64>::rows_for(TICKS, every)];
+        let mut trace = Trace::new(&mut data, layout, every).unwrap();
+        sim.run(&mut control, &mut sp, &mut x, &mut trace, TICKS)
+            .unwrap();
+        let angle: Vec<f64> = trace
+            .column("angle", 0)
+            .unwrap()
+            .map(f64::to_degrees)
+            .collect();
+        let valves_ok = ["valve_up", "valve_down"].iter().all(|v| {
+            trace
+                .column(v, 0)
+                .unwrap()
+                .all(|u| (0.0..=10.0).contains(&u))
+        });
+        assert!(valves_ok);
+        (angle[1], angle[angle.len() - 1], control.fault())
+    }
+
+    /// Reliability issue, defect 3: the closed hold leaks. Each safe state
+    /// over the 10 s after the encoder dies (docs/safety.md's numbers).
+    #[test]
+    fn each_safe_state_over_ten_seconds() {
+        let dead = Some(Fault::NonFiniteMeasurement);
+        // closed: the valves' leak lets the loaded arm sag, 8.9 deg
+        let (at, end, fault) = sag(SafeState::HoldClosed, false);
+        assert!((at - 40.0).abs() < 0.05 && fault == dead);
+        assert!((end - at - 8.9).abs() < 0.5, "closed: {at} -> {end}");
+        // vented: the arm drops onto its lower stop (65 deg)
+        let (_, end, _) = sag(SafeState::Vent, false);
+        assert!((end - 65.0).abs() < 0.5, "vent: {end}");
+        // pressures held: 0.1 deg
+        let (at, end, fault) = sag(SafeState::HoldPressure, false);
+        assert!(
+            (end - at).abs() < 0.3 && fault == dead,
+            "hold: {at} -> {end}"
+        );
+        // a dead pressure sensor: held closed instead
+        let closed = sag(SafeState::HoldClosed, false).1;
+        let (_, end, _) = sag(SafeState::HoldPressure, true);
+        assert_eq!(end, closed);
     }
 
     #[test]

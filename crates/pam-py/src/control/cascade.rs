@@ -138,7 +138,7 @@ loop_pymethods!(PyCascadeLoop {
     #[pyo3(signature = (*, ts = 0.002, position_gains = (0.21, 1.2, 0.04), position_derivative_filter = 0.01,
         position_derivative_on = "error", pressure_gains = (4.0, 4.0), mean_pressure_bar = 3.0,
         max_pressure_bar = 6.0, null_voltage = 5.0, max_joint_speed = pam_core::pipeline::MAX_JOINT_SPEED,
-        frozen_time = pam_core::pipeline::FROZEN_TIME))]
+        frozen_time = pam_core::pipeline::FROZEN_TIME, safe_state = "hold_pressure"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         ts: f64,
@@ -151,6 +151,7 @@ loop_pymethods!(PyCascadeLoop {
         null_voltage: f64,
         max_joint_speed: f64,
         frozen_time: f64,
+        safe_state: &str,
     ) -> PyResult<Self> {
         let config = CascadeConfig {
             ts,
@@ -169,6 +170,7 @@ loop_pymethods!(PyCascadeLoop {
                 frozen_time,
                 ..MeasurementLimits::plausible()
             },
+            safe_state: crate::convert::safe_state(safe_state)?,
         };
         let inner = config.build().map_err(KernelError)?;
         Ok(Self { config, inner })
