@@ -10,8 +10,11 @@
 //! convert once at their edges.
 
 use crate::control::pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
-use crate::error::{non_negative, positive, Error};
-use crate::pipeline::{Actuation, Chain, ControlLoop, Measurements, MusclePair, Stage};
+use crate::error::{positive, Error};
+use crate::pipeline::{
+    Actuation, Chain, ControlLoop, MeasurementLimits, Measurements, MusclePair, SafeState, Stage,
+};
+use crate::plant::pneumatics::{null_swing, ValveConfig, VALVE_MIN_VOLTS};
 use crate::real::{Real, DEG_PER_RAD, PA_PER_BAR};
 
 /// Outer position loop: set-point angle (rad) in, `dP` (Pa) out. Its PID
@@ -102,21 +105,44 @@ impl<T: Real> Stage<T> for CoContraction<T> {
 
 /// One PI pressure loop per muscle: reference and measured gauge pressure
 /// (Pa) in, valve voltage out. The PIs work in bar in, volt out (seed 000:
-/// Kp = 4, Ki = 4) around the valve's closed null voltage.
+/// Kp = 4, Ki = 4) around the valve's closed null voltage; their output
+/// limits keep every command inside the valve's 0..10 V input
+/// ([`null_swing`]), the one place valve commands of the PI loops are
+/// bounded (clamping anti-windup, so the integrators do not wind up beyond
+/// a rail).
 #[derive(Copy, Clone, Debug)]
 pub struct PressureLoops<T> {
     up: Pid<T>,
     down: Pid<T>,
     null_voltage: T,
+    safe_state: SafeState,
+    /// The last finite references, which [`SafeState::HoldPressure`] holds.
+    last: Option<MusclePair<T>>,
 }
 
 impl<T: Real> PressureLoops<T> {
-    /// Both muscles with `config`; `null_voltage` (V) is added to the PI output.
-    pub fn new(config: PidConfig<T>, null_voltage: T) -> Result<Self, Error> {
+    /// Both muscles with `config`; `null_voltage` (V) is added to the PI
+    /// output. The PI's output limits must lie within `+/- null_swing`
+    /// (V, [`null_swing`]), so that no command leaves the valve's input
+    /// range; wider limits are `Inconsistent("null_voltage")`. With
+    /// `safe_state` [`SafeState::HoldPressure`] the loops hold their last
+    /// references while a fault is latched ([`Stage::hold`]).
+    pub fn new(
+        config: PidConfig<T>,
+        null_voltage: T,
+        safe_state: SafeState,
+    ) -> Result<Self, Error> {
+        let swing = null_swing(null_voltage)?;
+        let (lo, hi) = config.limits();
+        if lo < -swing || hi > swing {
+            return Err(Error::Inconsistent("null_voltage"));
+        }
         Ok(Self {
             up: Pid::new(config),
             down: Pid::new(config),
-            null_voltage: non_negative("null_voltage", null_voltage)?,
+            null_voltage,
+            safe_state,
+            last: None,
         })
     }
     /// The valves' closed voltage (V).
@@ -134,6 +160,9 @@ impl<T: Real> Stage<T> for PressureLoops<T> {
         let down = self
             .down
             .update(reference.down / bar, meas.pressure_down / bar);
+        if reference.up.is_finite() && reference.down.is_finite() {
+            self.last = Some(reference);
+        }
         Actuation {
             valve: MusclePair {
                 up: self.null_voltage + up,
@@ -145,6 +174,15 @@ impl<T: Real> Stage<T> for PressureLoops<T> {
     fn reset(&mut self) {
         self.up.reset();
         self.down.reset();
+        self.last = None;
+    }
+    /// [`SafeState::HoldPressure`]: the PIs on the last finite references.
+    fn hold(&mut self, meas: &Measurements<T>) -> Option<Actuation<T>> {
+        let reference = match self.safe_state {
+            SafeState::HoldPressure => self.last?,
+            SafeState::HoldClosed | SafeState::Vent => return None,
+        };
+        Some(self.step(reference, meas))
     }
 }
 
@@ -156,7 +194,10 @@ pub struct PressureTail<T> {
     pub allocation: CoContraction<T>,
     /// One PI per muscle.
     pub pressure: PressureLoops<T>,
-    /// Both valves at the null voltage, the references at `P0`.
+    /// The fixed safe command: both valves at the null voltage, the
+    /// references at `P0` ([`SafeState::HoldClosed`], and
+    /// [`SafeState::HoldPressure`]'s fallback); both at 0 V, the references
+    /// at zero ([`SafeState::Vent`]).
     pub safe: Actuation<T>,
 }
 
@@ -188,14 +229,22 @@ pub struct CascadeConfig<T> {
     pub mean_pressure_bar: T,
     /// Highest pressure reference (bar, gauge): the muscle rating.
     pub max_pressure_bar: T,
-    /// Valve null (closed) voltage (V); the PI output swings +/- this much.
+    /// Valve null (closed) voltage (V), strictly inside the valve's 0..10 V
+    /// input and equal to the driven valve's null (a loop holding another
+    /// voltage would open the valve it means to close); the PI output
+    /// swings `+/- min(null, 10 V - null)` ([`null_swing`]).
     pub null_voltage: T,
+    /// What the safety gate accepts as readings and its watchdogs' bounds.
+    pub limits: MeasurementLimits<T>,
+    /// What the loop does while a fault is latched (docs/safety.md).
+    pub safe_state: SafeState,
 }
 
 impl<T: Real> CascadeConfig<T> {
     /// Validates and builds the loop. The position PID's output is limited
     /// to `+/- P0` so both references stay inside `0..2 P0` (clamping
-    /// anti-windup); the pressure PIs to `+/- null_voltage`.
+    /// anti-windup); the pressure PIs to `+/- min(null, 10 V - null)`, so
+    /// the valve commands stay inside 0..10 V.
     pub fn build(&self) -> Result<CascadePositionLoop<T>, Error> {
         let position = PositionStage::new(self.position_pid()?);
         self.with_pressure_loops(position)
@@ -231,10 +280,11 @@ impl<T: Real> CascadeConfig<T> {
     pub fn pressure_stages(&self) -> Result<PressureTail<T>, Error> {
         let p0 = self.checked_mean_pressure()?;
         let (pkp, pki) = self.pressure_gains;
-        let null = positive("null_voltage", self.null_voltage)?;
+        let null = self.null_voltage;
+        let swing = null_swing(null)?;
         let pressure = PidConfig::builder(self.ts)
             .gains(pkp, pki, T::zero())
-            .limits(-null, null)
+            .limits(-swing, swing)
             .anti_windup(AntiWindup::Clamping)
             .build()
             .map_err(|e| e.renamed(pressure_name(e.parameter())))?;
@@ -247,15 +297,20 @@ impl<T: Real> CascadeConfig<T> {
                     _ => "max_pressure_bar",
                 })
             })?;
-        let hold = MusclePair::both(null);
-        let p0_pa = MusclePair::both(p0 * bar);
+        let safe = match self.safe_state {
+            SafeState::HoldClosed | SafeState::HoldPressure => Actuation {
+                valve: MusclePair::both(null),
+                pressure_ref: MusclePair::both(p0 * bar),
+            },
+            SafeState::Vent => Actuation {
+                valve: MusclePair::both(T::lit(VALVE_MIN_VOLTS)),
+                pressure_ref: MusclePair::both(T::zero()),
+            },
+        };
         Ok(PressureTail {
             allocation,
-            pressure: PressureLoops::new(pressure, null)?,
-            safe: Actuation {
-                valve: hold,
-                pressure_ref: p0_pa,
-            },
+            pressure: PressureLoops::new(pressure, null, self.safe_state)?,
+            safe,
         })
     }
 
@@ -270,7 +325,17 @@ impl<T: Real> CascadeConfig<T> {
     ) -> Result<ControlLoop<T, WithPressureLoops<S, T>>, Error> {
         let tail = self.pressure_stages()?;
         let stages = Chain::new(Chain::new(outer, tail.allocation), tail.pressure);
-        ControlLoop::new(stages, self.ts, tail.safe)
+        ControlLoop::new(stages, self.ts, tail.safe)?.with_measurement_limits(self.limits)
+    }
+
+    /// Checks that this loop drives `valve`: its null voltage must be the
+    /// valve's, or the safe hold at the loop's null would open the valve
+    /// (`Inconsistent("null_voltage")`).
+    pub fn check_valve(&self, valve: &ValveConfig<T>) -> Result<(), Error> {
+        if self.null_voltage != valve.null_voltage {
+            return Err(Error::Inconsistent("null_voltage"));
+        }
+        Ok(())
     }
 
     /// Checks that a block configured for sample time `ts` (s) would run at
@@ -320,7 +385,7 @@ impl<T: Real> ControlLoop<T, CascadeStages<T>> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::pipeline::{Fault, Loop};
+    use crate::pipeline::{Fault, Loop, SafeState, Saturation};
 
     fn meas<T: Real>(angle_deg: f64, p_up_bar: f64, p_down_bar: f64) -> Measurements<T> {
         Measurements {
@@ -408,6 +473,166 @@ mod tests {
             assert!((0.0..=6e5).contains(&a.pressure_ref.down));
             assert!((0.0..=10.0).contains(&a.valve.up) && (0.0..=10.0).contains(&a.valve.down));
         }
+    }
+
+    /// Reliability issue, defect 1: with a 9 V null the pressure PI swung
+    /// +/- 9 V and a 6 bar error commanded 18 V, no fault.
+    #[test]
+    fn valve_commands_stay_inside_zero_to_ten_volts() {
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.null_voltage = 9.0;
+        let mut l = c.build().unwrap();
+        let a = l.tick(60f64.to_radians(), &meas(30.0, 6.0, 0.0));
+        assert_eq!(l.fault(), None);
+        assert_eq!(a.valve.down, 10.0);
+        assert!((0.0..=10.0).contains(&a.valve.up));
+        // at the seed 000 null the PIs keep their +/- 5 V
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        let a = l.tick(60f64.to_radians(), &meas(30.0, 6.0, 0.0));
+        assert_eq!((a.valve.up, a.valve.down), (0.0, 10.0));
+    }
+
+    #[test]
+    fn nonsense_null_voltages_are_rejected() {
+        for null in [1e300, 10.0, 0.0, -1.0, 12.0] {
+            let mut c = CascadeConfig::<f64>::seed000();
+            c.null_voltage = null;
+            assert_eq!(c.build().err(), Some(Error::OutOfRange("null_voltage")));
+        }
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.null_voltage = f64::NAN;
+        assert_eq!(c.build().err(), Some(Error::NonFinite("null_voltage")));
+        // PI limits wider than the valve's range around the null
+        let wide = PidConfig::builder(0.002)
+            .gains(4.0, 4.0, 0.0)
+            .limits(-6.0, 6.0)
+            .build()
+            .unwrap();
+        assert_eq!(
+            PressureLoops::new(wide, 5.0, SafeState::HoldClosed).err(),
+            Some(Error::Inconsistent("null_voltage"))
+        );
+    }
+
+    /// The safe hold closes the valve only at the valve's own null.
+    #[test]
+    fn a_loop_null_must_be_the_valves() {
+        let valve = ValveConfig::<f64>::mpye_5_1_8_hf().unwrap();
+        let c = CascadeConfig::<f64>::seed000();
+        assert_eq!(c.check_valve(&valve), Ok(()));
+        let hold = c.build().unwrap().safe_command().valve;
+        assert_eq!(valve.spool_command(hold.up), 0.0);
+        assert_eq!(valve.spool_command(hold.down), 0.0);
+        let mut c = CascadeConfig::<f64>::seed000();
+        c.null_voltage = 9.0;
+        assert_eq!(
+            c.check_valve(&valve),
+            Err(Error::Inconsistent("null_voltage"))
+        );
+    }
+
+    /// Reliability issue, defect 2: -1.4 bar gauge (below vacuum) passed.
+    #[test]
+    fn a_pressure_below_vacuum_is_a_range_fault() {
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        l.tick(0.5, &meas(30.0, 3.0, -1.0));
+        assert_eq!(l.fault(), None);
+        l.tick(0.5, &meas(30.0, 3.0, -1.4));
+        assert_eq!(l.fault(), Some(Fault::MeasurementOutOfRange));
+        let mut limits = crate::pipeline::MeasurementLimits::plausible();
+        limits.pressure_min = -1.5e5;
+        assert_eq!(
+            l.with_measurement_limits(limits).err(),
+            Some(Error::OutOfRange("pressure_min"))
+        );
+    }
+
+    /// Reliability issue, defect 2: a 90 deg encoder jump in one tick passed.
+    #[test]
+    fn a_ninety_degree_jump_in_one_tick_is_a_fault() {
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        // 20 rad/s for 2 ms: 2.3 deg a tick is still plausible
+        l.tick(0.5, &meas(30.0, 3.0, 3.0));
+        l.tick(0.5, &meas(32.2, 3.0, 3.0));
+        assert_eq!(l.fault(), None);
+        let a = l.tick(0.5, &meas(122.2, 3.0, 3.0));
+        assert_eq!(l.fault(), Some(Fault::AngleJump));
+        // the default safe state holds the pressures of the last good tick
+        assert_eq!(
+            a.pressure_ref,
+            l.tick(0.5, &meas(30.0, 3.0, 3.0)).pressure_ref
+        );
+        // a reset forgets the last reading
+        l.reset();
+        l.tick(0.5, &meas(30.0, 3.0, 3.0));
+        assert_eq!(l.fault(), None);
+    }
+
+    /// Reliability issue, defect 2: a frozen encoder under saturated valves
+    /// drove the arm into its stop. 0.25 s at 2 ms is 125 ticks.
+    #[test]
+    fn a_frozen_encoder_under_railed_valves_latches_a_fault() {
+        let mut l = CascadeConfig::<f64>::seed000().build().unwrap();
+        // 30 deg short of the set-point, empty lower muscle: rails at once
+        for k in 0..125 {
+            let a = l.tick(60f64.to_radians(), &meas(30.0, 3.0, 0.0));
+            assert!(a.at_rail());
+            assert_eq!(l.fault(), None, "tick {k}");
+        }
+        l.tick(60f64.to_radians(), &meas(30.0, 3.0, 0.0));
+        assert_eq!(l.fault(), Some(Fault::FrozenSensor));
+        // an angle that moves more than a quantum a tick keeps it running
+        l.reset();
+        for k in 0..500 {
+            l.tick(60f64.to_radians(), &meas(30.0 + 0.01 * k as f64, 3.0, 0.0));
+        }
+        assert_eq!(l.fault(), None);
+        // and so do still readings under a command off the rails
+        l.reset();
+        for _ in 0..500 {
+            l.tick(30f64.to_radians(), &meas(30.0, 3.0, 3.0));
+        }
+        assert_eq!(l.fault(), None);
+    }
+
+    /// Reliability issue, defect 3: each safe state on the ticks.
+    #[test]
+    fn each_safe_state_on_the_ticks() {
+        let build = |safe_state| {
+            CascadeConfig::<f64> {
+                safe_state,
+                ..CascadeConfig::seed000()
+            }
+            .build()
+            .unwrap()
+        };
+        let good = meas::<f64>(30.0, 4.0, 2.0);
+        let mut closed = build(SafeState::HoldClosed);
+        closed.tick(0.6, &good);
+        assert_eq!(closed.tick(f64::NAN, &good).valve, MusclePair::both(5.0));
+        let mut vent = build(SafeState::Vent);
+        vent.tick(0.6, &good);
+        assert_eq!(vent.tick(f64::NAN, &good).valve, MusclePair::both(0.0));
+        // held pressures: the PIs keep tracking the last good references
+        let mut hold = build(SafeState::HoldPressure);
+        let last = hold.tick(0.6, &good).pressure_ref;
+        let a = hold.tick(f64::NAN, &good);
+        assert_eq!(hold.fault(), Some(Fault::NonFiniteSetpoint));
+        assert_eq!(a.pressure_ref, last);
+        // the upper muscle is above its reference: it exhausts
+        assert!(a.valve.up < 5.0 && a.valve.down > 5.0);
+        // a bad pressure reading closes the valves, for good
+        let mut m = good;
+        m.pressure_up = -2e5;
+        assert_eq!(hold.tick(0.6, &m).valve, MusclePair::both(5.0));
+        assert_eq!(hold.tick(0.6, &good).valve, MusclePair::both(5.0));
+        // a frozen encoder's references are of no use: closed
+        let mut hold = build(SafeState::HoldPressure);
+        while hold.fault().is_none() {
+            hold.tick(60f64.to_radians(), &meas(30.0, 3.0, 0.0));
+        }
+        assert_eq!(hold.fault(), Some(Fault::FrozenSensor));
+        assert_eq!(hold.tick(0.6, &good).valve, MusclePair::both(5.0));
     }
 
     #[test]

@@ -5,6 +5,7 @@ use crate::{bad, KernelError};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
 use pam_core::control::cascade::{CascadeConfig, CascadePositionLoop};
 use pam_core::control::pid::{AntiWindup, Pid, PidConfig};
+use pam_core::pipeline::MeasurementLimits;
 use pyo3::prelude::*;
 
 /// A discrete PID (see pam-core's `pid` module for the exact update).
@@ -136,7 +137,8 @@ loop_pymethods!(PyCascadeLoop {
     #[new]
     #[pyo3(signature = (*, ts = 0.002, position_gains = vec![0.21, 1.2, 0.04], position_derivative_filter = 0.01,
         position_derivative_on = "error", pressure_gains = vec![4.0, 4.0], mean_pressure_bar = 3.0,
-        max_pressure_bar = 6.0, null_voltage = 5.0))]
+        max_pressure_bar = 6.0, null_voltage = 5.0, max_joint_speed = pam_core::pipeline::MAX_JOINT_SPEED,
+        frozen_time = pam_core::pipeline::FROZEN_TIME, safe_state = "hold_pressure"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         ts: f64,
@@ -147,6 +149,9 @@ loop_pymethods!(PyCascadeLoop {
         mean_pressure_bar: f64,
         max_pressure_bar: f64,
         null_voltage: f64,
+        max_joint_speed: f64,
+        frozen_time: f64,
+        safe_state: &str,
     ) -> PyResult<Self> {
         let [kp, ki, kd] = exactly("position_gains", position_gains)?;
         let [pressure_kp, pressure_ki] = exactly("pressure_gains", pressure_gains)?;
@@ -162,6 +167,12 @@ loop_pymethods!(PyCascadeLoop {
             mean_pressure_bar,
             max_pressure_bar,
             null_voltage,
+            limits: MeasurementLimits {
+                speed: max_joint_speed,
+                frozen_time,
+                ..MeasurementLimits::plausible()
+            },
+            safe_state: crate::convert::safe_state(safe_state)?,
         };
         let inner = config.build().map_err(KernelError)?;
         Ok(Self { config, inner })
