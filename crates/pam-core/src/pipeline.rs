@@ -227,7 +227,8 @@ pub trait Stage<T: Real, M: Readings<T> = Measurements<T>> {
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
 pub enum SafeState {
     /// Both valves at their null: closed, but the valves leak, so a loaded
-    /// arm sags (about 18 deg in 10 s on the seed 000 rig).
+    /// arm sags (8.9 deg in 10 s on the simulated seed 000 rig with 3 kg,
+    /// docs/safety.md).
     HoldClosed,
     /// Both valves to exhaust (0 V): the muscles deflate and the arm drops
     /// to where gravity and the empty muscles balance.

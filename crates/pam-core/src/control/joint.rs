@@ -620,13 +620,13 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
                 *motor = h;
             }
         }
-        let nominal = self.nominal_torques(meas);
-        let disturbance = match self.observer.as_mut() {
-            Some(o) => {
-                o.preset(&meas.angles(), &nominal)?;
+        let nominal = self.observer.is_some().then(|| self.nominal_torques(meas));
+        let disturbance = match (self.observer.as_mut(), nominal) {
+            (Some(o), Some(q)) => {
+                o.preset(&meas.angles(), &q)?;
                 o.estimate()
             }
-            None => SVector::zeros(),
+            _ => SVector::zeros(),
         };
         let added = self.added_torque(&self.feedforward_torque(reference), &disturbance);
         let mut outputs = [T::zero(); N];
@@ -672,10 +672,11 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
         let deg = T::lit(DEG_PER_RAD);
         let nan = T::lit(f64::NAN);
         let angles = meas.angles();
-        let nominal = self.nominal_torques(meas);
-        let disturbance = match self.observer.as_mut() {
-            Some(o) => o.update(&angles, &nominal),
-            None => SVector::from_element(nan),
+        // the nominal torques only feed the observer
+        let nominal = self.observer.is_some().then(|| self.nominal_torques(meas));
+        let disturbance = match (self.observer.as_mut(), nominal) {
+            (Some(o), Some(q)) => o.update(&angles, &q),
+            _ => SVector::from_element(nan),
         };
         let added = self.added_torque(&tau, &disturbance);
         let mut ff = [T::zero(); N];
