@@ -18,7 +18,7 @@ mod arm7 {
     use pam_core::Real;
     use nalgebra::Vector3;
     use pam_core::control::joint::{FeedForward, JointSpaceConfig, JointSpaceLoop, ToolPoint};
-    use pam_core::pipeline::ArmMeasurements;
+    use pam_core::pipeline::{ArmLimits, ArmMeasurements, MeasurementLimits, Readings};
     use pam_core::plant::arm::{Arm, ArmState, JointActuator};
     use pam_core::presets::seed003::{
         seed003_arm, seed003_control, seed003_flatness, seed003_observer, seed003_sensors, SEED003_SAMPLE_TIME,
@@ -122,6 +122,28 @@ mod arm7 {
 
     /// The first `ticks` ticks' inputs (targets and readings) of a copy of
     /// `start` (`arm7()` or `arm7_seed003()`).
+    /// The gate's plausible limits with the rate check widened for a
+    /// replay: a recording played in a loop jumps back to its start at each
+    /// wrap, which the gate rightly takes for an encoder glitch
+    /// ([`pam_core::pipeline::Fault::AngleJump`]). The check still runs.
+    pub(super) fn replay_limits<T: Real>() -> MeasurementLimits<T> {
+        MeasurementLimits {
+            speed: T::lit(1e9),
+            ..MeasurementLimits::plausible()
+        }
+    }
+
+    /// `start`'s loop with [`replay_limits`] on every joint.
+    pub(super) fn arm7_replayable<T: Real>(start: &Arm7<T>) -> JointSpaceLoop<T, 7> {
+        start
+            .control
+            .with_measurement_limits(ArmLimits {
+                joint: replay_limits(),
+                ..ArmMeasurements::<T, 7>::plausible_limits()
+            })
+            .expect("the replay limits are valid")
+    }
+
     pub(super) fn arm7_inputs<T: Real>(start: &Arm7<T>, ticks: usize) -> Vec<(JointTarget<T, 7>, ArmMeasurements<T, 7>)> {
         let mut run = *start;
         let mut logging = Logging::new(&mut run.control, ticks);

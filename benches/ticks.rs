@@ -48,10 +48,11 @@ use pam_core::control::hybrid::{HybridConfig, HybridLoop, Mode};
 use pam_core::control::impedance::{ImpedanceConfig, ImpedanceLoop};
 use pam_core::control::pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
 use pam_core::estimate::estimator::{HybridEstimatorConfig, RigModel};
-use pam_core::pipeline::{Actuation, Fault, Loop, Measurements, Readings};
+use pam_core::pipeline::{Actuation, ControlLoop, Fault, Loop, Measurements, Readings, Stage};
 use pam_core::plant::muscle::Dmsp20;
 use pam_core::plant::rig::{PulleyGeometry, RigConfig, RigState};
 use pam_core::presets::seed000::Seed000Rig;
+use pam_core::real::Finite;
 use pam_core::real::DEG_PER_RAD;
 use pam_core::sim::sensors::{SensorConfig, Sensors};
 use pam_core::sim::setpoint::Reference;
@@ -247,11 +248,11 @@ fn pid_tick(c: &mut Criterion) {
 fn cascade_tick(c: &mut Criterion) {
     fn bench<T: Real>(group: &mut Group<'_>, name: &str) {
         let inputs = record_inputs::<T>();
-        let mut control = black_box(
+        let mut control = black_box(replayable(
             CascadeConfig::<T>::seed000()
                 .build()
                 .expect("seed 000 cascade is valid"),
-        );
+        ));
         let mut next = inputs.iter().copied().cycle();
         group.bench_function(name, |b| {
             b.iter(|| {
@@ -313,6 +314,16 @@ const BLOCKED_STOP_DEG: f64 = 61.5;
 
 fn estimator_model<T: Real>() -> Model<T> {
     RigModel::seed000(T::lit(INTERACTION_TIP_MASS)).expect("seed 000 estimator model is valid")
+}
+
+/// A one-joint loop with [`replay_limits`] (`benches/arm7.rs`).
+fn replayable<T: Real, S: Stage<T>>(control: ControlLoop<T, S>) -> ControlLoop<T, S>
+where
+    S::Out: Finite,
+{
+    control
+        .with_measurement_limits(replay_limits())
+        .expect("the replay limits are valid")
 }
 
 fn seed000_hybrid<T: Real>() -> Hybrid<T> {
@@ -429,7 +440,7 @@ fn hybrid_tick(c: &mut Criterion) {
         bench_replay(
             group,
             &format!("free/{name}"),
-            seed000_hybrid::<T>(),
+            replayable(seed000_hybrid::<T>()),
             &free,
             |l| l.supervisor().mode() == Mode::Position,
         );
@@ -446,7 +457,7 @@ fn hybrid_tick(c: &mut Criterion) {
         bench_replay(
             group,
             &format!("contact/{name}"),
-            seed000_hybrid::<T>(),
+            replayable(seed000_hybrid::<T>()),
             &blocked,
             |l| l.supervisor().mode() == Mode::Force && l.report().contact,
         );
@@ -465,7 +476,13 @@ fn impedance_tick(c: &mut Criterion) {
             0,
             RECORDED_TICKS,
         );
-        bench_replay(group, name, seed000_impedance::<T>(), &inputs, |_| true);
+        bench_replay(
+            group,
+            name,
+            replayable(seed000_impedance::<T>()),
+            &inputs,
+            |_| true,
+        );
     }
     tick_group(c, "impedance_tick", bench::<f64>, bench::<f32>);
 }
@@ -476,7 +493,7 @@ include!("arm7.rs");
 /// closed-loop run (the move of joint 2 included).
 fn bench_arm7<T: Real>(group: &mut Group<'_>, name: &str, start: Arm7<T>) {
     let inputs = arm7_inputs(&start, 1000);
-    let mut control = black_box(start.control);
+    let mut control = black_box(arm7_replayable(&start));
     let mut next = inputs.iter().copied().cycle();
     group.bench_function(name, |b| {
         b.iter(|| {

@@ -26,7 +26,7 @@ include!("../../../benches/arm7.rs");
 /// 0.5 s of its own closed-loop run; a checksum of the commands.
 fn arm7_ticks<T: Real>(start: Arm7<T>, n: usize) -> Option<f64> {
     let inputs = arm7_inputs(&start, 1000);
-    let mut control = black_box(start.control);
+    let mut control = black_box(arm7_replayable(&start));
     let mut sum = 0.0;
     for (r, m) in inputs.iter().cycle().take(n) {
         let out = control.tick(black_box(*r), black_box(m));
