@@ -121,7 +121,8 @@ def test_chain_matches_the_numpy_reference(table, data):
     jsq = np.eye(n)
     rows = min(n, 6)
     jsq[:rows] = ref.jacobian(q, n - 1, point)[:rows]
-    if np.linalg.cond(jsq) < 1e8:
+    # regular and not vanishing: a 1 x 1 Jacobian of 1e-303 has condition 1
+    if np.linalg.cond(jsq) < 1e8 and np.linalg.svd(jsq, compute_uv=False).min() > 1e-8:
         inv = np.linalg.inv(jsq)
         close(chain.task_space_inertia(q, jsq), inv.T @ ref.mass_matrix(q) @ inv, 1e-6, "task_space_inertia")
         close(chain.task_space_gravity(q, jsq), inv.T @ ref.gravity_torques(q), 1e-6, "task_space_gravity")
