@@ -19,10 +19,11 @@ $(DEPS): pyproject.toml
 	touch $@
 
 # The test extras (pyproject.toml): pytest, Hypothesis, mypy's stubtest and
-# Pinocchio, the serial chain's second oracle, and pandas for Run.to_pandas.
-# Only the tests need them.
+# Pinocchio, the serial chain's second oracle, pandas for Run.to_pandas and
+# sweep frames, tqdm and dask.distributed for sweeps. Only the tests need them.
 $(TEST_DEPS): $(DEPS)
-	$(PY) -m pip install --quiet "pytest>=7" "hypothesis>=6" "mypy>=1.8" "pin>=3" "pandas>=2"
+	$(PY) -m pip install --quiet "pytest>=7" "hypothesis>=6" "mypy>=1.8" "pin>=3" "pandas>=2" \
+		"tqdm>=4.60" "dask[distributed]>=2024.1"
 	touch $@
 
 build: $(BUILT)

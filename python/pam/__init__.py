@@ -57,6 +57,7 @@ from pam._pam import (
 )
 from pam import arms, scenarios, seed000, seed002_muscle, seed003, urdf
 from pam.run import Run, StepMetrics, load_run, simulate
+from pam.sweeps import SweepResult, sweep
 
 __all__ = [
     "CALIBRATION_PLAN",
@@ -92,6 +93,7 @@ __all__ = [
     "load_run",
     "Setpoint",
     "StepMetrics",
+    "SweepResult",
     "allocate_torque",
     "arms",
     "identify_arx",
@@ -108,6 +110,7 @@ __all__ = [
     "seed002_muscle",
     "seed003",
     "simulate",
+    "sweep",
     "urdf",
     "solve_diophantine",
     "valve_chamber_flow",

@@ -582,10 +582,126 @@ def schedule_study(tip_mass: float = 3.0) -> ScheduleStudy:
 
 
 #: Scenario name -> function, merged into ``pam.scenarios.SCENARIOS``.
+# --- Fig. 11 extended: a tip-mass x force-set-point map, run as a sweep --------------------
+
+MAP_MASSES = (0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+MAP_FORCES = (10.0, 20.0, 30.0, 40.0, 50.0)
+#: A point counts as holding its force when the settled estimate stays
+#: within this band of the set-point (N), the band of the schedule study.
+MAP_FORCE_BAND = 1.5
+
+
+def force_map_point(tip_mass: float, force: float) -> tuple[dict[str, float], Run]:
+    """One Fig. 11 collision (light-load position tuning, Table 1 force
+    gains) at ``tip_mass`` (kg) pushing ``force`` (N), and its figures:
+    the settled estimate and its largest error over the last second, the
+    load cell's mean there, the rebound (deg) and the contact switches."""
+    loop = hybrid_loop(tip_mass, cascade=light_load_cascade(), force_setpoint=[(0.0, force)])
+    run = collision(
+        loop, tip_mass=tip_mass, duration=SWEEP_DURATION, targets_deg=SWEEP_TARGETS_DEG,
+        title=f"hybrid {tip_mass:g} kg, {force:g} N",
+    )
+    cm = collision_metrics(run, windows=SWEEP_WINDOWS)
+    return {
+        "settled_force": cm.settled_force[0],
+        "force_error": cm.settled_error[0],
+        "load_cell_force": cm.true_force[0],
+        "rebound_deg": cm.rebound,
+        "switches": cm.switches,
+        "fault": run.fault,
+    }, run
+
+
+@dataclass(frozen=True)
+class ForceMap:
+    """Hybrid collisions over a grid of tip masses and force set-points."""
+
+    result: Any
+    """The ``pam.SweepResult`` (``result.frame()``, ``result.run(tip_mass=..., force=...)``)."""
+    masses: tuple[float, ...]
+    forces: tuple[float, ...]
+
+    def grid(self, metric: str) -> FloatArray:
+        """``metric`` as an array indexed ``[mass, force]``."""
+        values = {(p["tip_mass"], p["force"]): m[metric] for p, m in zip(self.result.points, self.result.metrics)}
+        return np.array([[float(values[(m, f)]) for f in self.forces] for m in self.masses])
+
+    def held(self) -> NDArray[np.bool_]:
+        """Where the settled force stayed within ``MAP_FORCE_BAND`` of its set-point."""
+        return self.grid("force_error") <= MAP_FORCE_BAND
+
+    def summary(self) -> str:
+        held = self.held()
+        rows = []
+        for i, m in enumerate(self.masses):
+            reach = [f for f, ok in zip(self.forces, held[i]) if ok]
+            top = f"holds up to {max(reach):g} N" if reach else "holds none"
+            rows.append(f"{m:g} kg {top} (max error {np.nanmax(self.grid('force_error')[i][held[i]], initial=0):.2f} N)")
+        worst_rebound = float(np.max(self.grid("rebound_deg")))
+        shortfall = (self.grid("load_cell_force") - np.array(self.forces)[None, :])[held]
+        return (
+            f"force map, hybrid, {len(self.result)} collisions: " + "; ".join(rows)
+            + f"; largest rebound {worst_rebound:.2f} deg. Where the estimate holds, the load cell reads "
+            f"{-np.max(shortfall):.1f} to {-np.min(shortfall):.1f} N below the set-point: the muscle "
+            "hysteresis the pressure-torque estimate ignores (docs/interaction.md)"
+        )
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(10.5, 4.4))
+        axes = fig.subplots(1, 2)
+        fig.suptitle("Seed 000 Fig. 11 extended: hybrid collisions over tip mass and force set-point")
+        panels = (
+            ("force_error", "largest settled force error (N)", "magma_r"),
+            ("load_cell_shortfall", "load cell minus set-point, settled (N)", "RdBu"),
+        )
+        for ax, (metric, label, cmap) in zip(axes, panels):
+            if metric == "force_error":
+                values = self.grid(metric)
+                shown = np.clip(values, 0.0, 10.0)
+                image = ax.imshow(shown, origin="lower", aspect="auto", cmap=cmap)
+            else:
+                values = self.grid("load_cell_force") - np.array(self.forces)[None, :]
+                shown = np.abs(values)
+                span = float(np.max(shown))
+                image = ax.imshow(values, origin="lower", aspect="auto", cmap=cmap, vmin=-span, vmax=span)
+            for i in range(len(self.masses)):
+                for j in range(len(self.forces)):
+                    ax.text(j, i, f"{values[i, j]:.2f}", ha="center", va="center", fontsize=7,
+                            color="w" if shown[i, j] > 0.5 * np.max(shown) else "k")
+            ax.set_xticks(range(len(self.forces)), [f"{f:g}" for f in self.forces])
+            ax.set_yticks(range(len(self.masses)), [f"{m:g}" for m in self.masses])
+            ax.set_xlabel("force set-point (N)")
+            ax.set_ylabel("tip mass (kg)")
+            ax.set_title(label + (", colour clipped at 10" if metric == "force_error" else ""), fontsize=9)
+            fig.colorbar(image, ax=ax)
+        fig.tight_layout()
+        return save(fig, path)
+
+
+def fig11_map(
+    masses: Sequence[float] = MAP_MASSES,
+    forces: Sequence[float] = MAP_FORCES,
+    *,
+    executor: Any = "threads",
+    progress: bool | None = None,
+    **_: object,
+) -> ForceMap:
+    """Seed 000 Fig. 11 extended to a tip-mass x force-set-point map, run as a ``pam.sweep``."""
+    from pam.sweeps import sweep
+
+    result = sweep(
+        force_map_point, {"tip_mass": list(masses), "force": list(forces)}, executor=executor, progress=progress
+    )
+    return ForceMap(result, tuple(masses), tuple(forces))
+
+
 STUDIES: dict[str, Callable[..., Any]] = {
     "fig8-compare": fig8_compare,
     "fig9-collision": fig9_collision,
     "fig11-masses": fig11_masses,
+    "fig11-map": fig11_map,
     "fig12-masses": fig12_masses,
     "estimators": estimator_study,
     "schedule": schedule_study,
