@@ -48,7 +48,9 @@ use pam_core::control::hybrid::{HybridConfig, HybridLoop, Mode};
 use pam_core::control::impedance::{ImpedanceConfig, ImpedanceLoop};
 use pam_core::control::pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
 use pam_core::estimate::estimator::{HybridEstimatorConfig, RigModel};
-use pam_core::pipeline::{Actuation, ControlLoop, Fault, Loop, Measurements, Readings, Stage};
+use pam_core::pipeline::{
+    Actuation, ControlLoop, Fault, Loop, Measurements, Readings, Saturation, Stage,
+};
 use pam_core::plant::muscle::Dmsp20;
 use pam_core::plant::rig::{PulleyGeometry, RigConfig, RigState};
 use pam_core::presets::seed000::Seed000Rig;
@@ -319,7 +321,7 @@ fn estimator_model<T: Real>() -> Model<T> {
 /// A one-joint loop with [`replay_limits`] (`benches/arm7.rs`).
 fn replayable<T: Real, S: Stage<T>>(control: ControlLoop<T, S>) -> ControlLoop<T, S>
 where
-    S::Out: Finite,
+    S::Out: Finite + Saturation,
 {
     control
         .with_measurement_limits(replay_limits())

@@ -370,6 +370,9 @@ fn build(pose: &[f32; PAM_ARM7_JOINTS], options: &PamArm7Options) -> Result<Arm7
         .with_flatness(flat)
         .with_observer(observer)
         .with_tool(Some(tool))
+        // The C ABI offers no safe-state choice yet: it keeps the closed
+        // hold its header documents (docs/safety.md).
+        .with_safe_state(pam_core::pipeline::SafeState::HoldClosed)
         .build()
     };
     config().map_err(|_| PAM_ERR_CONFIG)

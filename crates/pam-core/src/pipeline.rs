@@ -45,6 +45,12 @@ pub trait Readings<T: Real>: Finite + Recorded<T> + Copy + Debug {
     fn joint_limits(limits: &Self::Limits) -> &MeasurementLimits<T>;
     /// The report of a loop with nothing to report (NaN estimates).
     fn no_report() -> Self::Report;
+    /// The frozen-sensor watchdog's state, one entry per joint: while the
+    /// joint's command is at a rail, the angle (rad) it is compared with
+    /// and the ticks it has stayed within a quantum of it.
+    type Watch: AsMut<[Option<(T, u32)>]> + Copy + Debug;
+    /// The watchdog with no joint at a rail.
+    fn unwatched() -> Self::Watch;
 }
 
 /// What the controller reads in one tick. SI units.
@@ -107,6 +113,10 @@ impl<T: Real> Readings<T> for Measurements<T> {
     fn no_report() -> Report<T> {
         Report::none()
     }
+    type Watch = [Option<(T, u32)>; 1];
+    fn unwatched() -> Self::Watch {
+        [None]
+    }
 }
 
 /// A value per muscle of the antagonistic pair. On the seed 000 rig `up`
@@ -168,13 +178,14 @@ impl<T: Real> Recorded<T> for Actuation<T> {
 
 /// A command as the gate's frozen-sensor watchdog sees it.
 pub trait Saturation {
-    /// True when the command drives some valve at a rail of its input.
-    fn at_rail(&self) -> bool;
+    /// True when the command drives a valve of joint `joint` at a rail of
+    /// its input.
+    fn railed(&self, joint: usize) -> bool;
 }
 
 /// A valve command at 0 V or 10 V ([`crate::plant::pneumatics::VALVE_MIN_VOLTS`],
 /// [`crate::plant::pneumatics::VALVE_MAX_VOLTS`]) is at a rail.
-impl<T: Real> Saturation for Actuation<T> {
+impl<T: Real> Actuation<T> {
     fn at_rail(&self) -> bool {
         let (lo, hi) = (
             T::lit(crate::plant::pneumatics::VALVE_MIN_VOLTS),
@@ -183,6 +194,13 @@ impl<T: Real> Saturation for Actuation<T> {
         [self.valve.up, self.valve.down]
             .iter()
             .any(|&v| v <= lo || v >= hi)
+    }
+}
+
+/// The one joint of a seed 000 loop is railed when a valve is at 0 or 10 V.
+impl<T: Real> Saturation for Actuation<T> {
+    fn railed(&self, joint: usize) -> bool {
+        joint == 0 && self.at_rail()
     }
 }
 
@@ -308,9 +326,9 @@ pub enum Fault {
     /// An angle moved further in one tick than the fastest joint can
     /// ([`MeasurementLimits::speed`]): an encoder glitch or a lost count.
     AngleJump,
-    /// The valves sat at a rail while the angle did not move by more than
-    /// one encoder quantum for [`MeasurementLimits::frozen_time`]: the
-    /// encoder is frozen and the loop would drive the arm into its stop.
+    /// A joint's valves sat at a rail while its angle did not move by more
+    /// than one encoder quantum for [`MeasurementLimits::frozen_time`]: the
+    /// encoder is frozen and the loop would drive the joint into its stop.
     FrozenSensor,
 }
 
@@ -549,6 +567,10 @@ impl<T: Real, const N: usize> Readings<T> for ArmMeasurements<T, N> {
                 .iter()
                 .all(|w| w.iter().all(|x| x.abs() <= limits.wrench))
     }
+    type Watch = [Option<(T, u32)>; N];
+    fn unwatched() -> Self::Watch {
+        [None; N]
+    }
     fn no_report() -> ArmReport<T, N> {
         let nan = T::lit(f64::NAN);
         ArmReport {
@@ -632,12 +654,16 @@ impl<T: Real, const N: usize> Recorded<T> for ArmCommand<T, N> {
     }
 }
 
-/// Never: an arm's motor and passive joints hold their valves at 0 V, so a
-/// rail does not tell a saturated muscle; the frozen-sensor watchdog
-/// covers the one-joint loops (docs/safety.md).
+/// A muscle joint is railed when a valve is at 0 or 10 V. Motor and
+/// passive joints hold their valves at 0 V with no pressure reference,
+/// so a joint without one is not muscle-driven and never railed (a motor
+/// at its torque limit is not seen: docs/safety.md).
 impl<T: Real, const N: usize> Saturation for ArmCommand<T, N> {
-    fn at_rail(&self) -> bool {
-        false
+    fn railed(&self, joint: usize) -> bool {
+        self.joints.get(joint).is_some_and(|a| {
+            let driven = a.pressure_ref.up != T::zero() || a.pressure_ref.down != T::zero();
+            driven && a.at_rail()
+        })
     }
 }
 
@@ -697,9 +723,8 @@ pub struct ControlLoop<T: Real, S: Stage<T, M>, M: Readings<T> = Measurements<T>
     fault: Option<Fault>,
     /// The readings of the last tick, for the rate check.
     last: Option<M>,
-    /// While the command is at a rail: the readings the angle is compared
-    /// with and the ticks it has stayed within a quantum of them.
-    frozen: Option<(M, u32)>,
+    /// The frozen-sensor watchdog, joint by joint ([`Readings::Watch`]).
+    frozen: M::Watch,
     /// True once a latched fault holds the fixed safe command for good
     /// (a pressure reading failed, or the stages could not hold).
     fallen_back: bool,
@@ -707,7 +732,7 @@ pub struct ControlLoop<T: Real, S: Stage<T, M>, M: Readings<T> = Measurements<T>
 
 impl<T: Real, M: Readings<T>, S: Stage<T, M>> ControlLoop<T, S, M>
 where
-    S::Out: Finite,
+    S::Out: Finite + Saturation,
 {
     /// Wraps `stages`, run every `sample_time` seconds, with `safe` as the
     /// command held on a fault.
@@ -724,7 +749,7 @@ where
             frozen_ticks: 0,
             fault: None,
             last: None,
-            frozen: None,
+            frozen: M::unwatched(),
             fallen_back: false,
         }
         .with_measurement_limits(M::plausible_limits())
@@ -784,20 +809,17 @@ where
         if jumped {
             return Some(Fault::AngleJump);
         }
-        if let Some((anchor, ticks)) = self.frozen.as_mut() {
-            let still = meas
-                .joints()
-                .iter()
-                .zip(anchor.joints())
-                .all(|(now, then)| (now.angle - then.angle).abs() <= limits.quantum);
-            if still {
-                *ticks += 1;
-                if *ticks >= self.frozen_ticks {
-                    return Some(Fault::FrozenSensor);
+        for (watch, now) in self.frozen.as_mut().iter_mut().zip(meas.joints()) {
+            if let Some((anchor, ticks)) = watch.as_mut() {
+                if (now.angle - *anchor).abs() <= limits.quantum {
+                    *ticks = ticks.saturating_add(1);
+                    if *ticks >= self.frozen_ticks {
+                        return Some(Fault::FrozenSensor);
+                    }
+                } else {
+                    *anchor = now.angle;
+                    *ticks = 0;
                 }
-            } else {
-                *anchor = *meas;
-                *ticks = 0;
             }
         }
         None
@@ -843,10 +865,18 @@ where
         }
         let out = self.stages.step(setpoint, meas);
         if out.all_finite() {
-            if !out.at_rail() {
-                self.frozen = None;
-            } else if self.frozen.is_none() {
-                self.frozen = Some((*meas, 0));
+            for (j, (watch, now)) in self
+                .frozen
+                .as_mut()
+                .iter_mut()
+                .zip(meas.joints())
+                .enumerate()
+            {
+                if !out.railed(j) {
+                    *watch = None;
+                } else if watch.is_none() {
+                    *watch = Some((now.angle, 0));
+                }
             }
             out
         } else {
@@ -859,7 +889,7 @@ where
         self.stages.reset();
         self.fault = None;
         self.last = None;
-        self.frozen = None;
+        self.frozen = M::unwatched();
         self.fallen_back = false;
     }
 

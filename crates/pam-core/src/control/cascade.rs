@@ -149,6 +149,11 @@ impl<T: Real> PressureLoops<T> {
     pub fn null_voltage(&self) -> T {
         self.null_voltage
     }
+    /// True when a fault makes these loops hold their last references
+    /// ([`SafeState::HoldPressure`]).
+    pub fn holds_pressure(&self) -> bool {
+        self.safe_state == SafeState::HoldPressure
+    }
 }
 
 impl<T: Real> Stage<T> for PressureLoops<T> {
@@ -576,7 +581,7 @@ mod tests {
         // 30 deg short of the set-point, empty lower muscle: rails at once
         for k in 0..125 {
             let a = l.tick(60f64.to_radians(), &meas(30.0, 3.0, 0.0));
-            assert!(a.at_rail());
+            assert!(a.railed(0));
             assert_eq!(l.fault(), None, "tick {k}");
         }
         l.tick(60f64.to_radians(), &meas(30.0, 3.0, 0.0));

@@ -177,6 +177,9 @@ enum JointController<T> {
         model: ArmMuscle<T>,
         /// The flatness controller and the joint-velocity filter it reads.
         flatness: Option<(ArmFlatness<T>, Differentiator<T>)>,
+        /// The last finite pressure references, which
+        /// [`crate::pipeline::SafeState::HoldPressure`] holds.
+        last_refs: Option<MusclePair<T>>,
     },
     Motor {
         law: PositionLaw<T>,
@@ -279,6 +282,17 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
         Ok(self)
     }
 
+    /// The same configuration with safe state `safe_state` on every muscle
+    /// joint (motors go to zero torque in every state: docs/safety.md).
+    pub fn with_safe_state(mut self, safe_state: crate::pipeline::SafeState) -> Self {
+        for j in self.joints.iter_mut() {
+            if let JointLoopConfig::Muscle { pressure, .. } = j {
+                pressure.safe_state = safe_state;
+            }
+        }
+        self
+    }
+
     /// The same configuration with the disturbance observer `observer`.
     pub fn with_observer(mut self, observer: Option<ObserverConfig<T, N>>) -> Self {
         self.observer = observer;
@@ -353,6 +367,7 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
                         tail,
                         model: *model,
                         flatness,
+                        last_refs: None,
                     }
                 }
                 JointLoopConfig::Motor { law } => {
@@ -706,10 +721,14 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
                     law,
                     tail,
                     flatness,
+                    last_refs,
                     ..
                 } => {
                     let dp = if finite { law.update(r, y) + f } else { nan };
                     let refs = tail.allocation.allocate(dp * T::lit(PA_PER_BAR));
+                    if refs.up.is_finite() && refs.down.is_finite() {
+                        *last_refs = Some(refs);
+                    }
                     *act = match flatness {
                         Some((flat, velocity)) => {
                             let v = velocity.update(m.angle).first;
@@ -749,10 +768,12 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
                     law,
                     tail,
                     flatness,
+                    last_refs,
                     ..
                 } => {
                     law.reset();
                     tail.pressure.reset();
+                    *last_refs = None;
                     if let Some((flat, velocity)) = flatness {
                         flat.reset();
                         velocity.reset();
@@ -772,6 +793,38 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
     fn report(&self) -> Option<ArmReport<T, N>> {
         Some(self.report)
     }
+
+    /// [`crate::pipeline::SafeState::HoldPressure`], joint by joint: a muscle joint whose
+    /// pressure configuration asks for it tracks its last finite pressure
+    /// references with its PI pressure loops (also under flatness control,
+    /// whose model needs the joint velocity a faulted sensor may not give);
+    /// every other joint holds its fixed safe command (a muscle joint's
+    /// closed or venting valves, a motor's zero torque). `None`, the fixed
+    /// safe command for all, when no joint holds pressure.
+    fn hold(&mut self, meas: &ArmMeasurements<T, N>) -> Option<ArmCommand<T, N>> {
+        let mut out = ArmCommand::<T, N>::uniform(T::zero());
+        let mut holding = false;
+        for ((j, act), m) in self
+            .joints
+            .iter_mut()
+            .zip(out.joints.iter_mut())
+            .zip(&meas.joints)
+        {
+            if let JointController::Muscle {
+                tail, last_refs, ..
+            } = j
+            {
+                *act = match (*last_refs, tail.pressure.holds_pressure()) {
+                    (Some(refs), true) => {
+                        holding = true;
+                        tail.pressure.step(refs, m)
+                    }
+                    _ => tail.safe,
+                };
+            }
+        }
+        holding.then_some(out)
+    }
 }
 
 impl<T: Real, const N: usize> JointSpaceLoop<T, N> {
@@ -790,7 +843,7 @@ impl<T: Real, const N: usize> JointSpaceLoop<T, N> {
 mod tests {
     use super::*;
     use crate::dynamics::{JointKind, JointSpec, LinkInertia};
-    use crate::pipeline::{Fault, Loop, Wrench, MAX_FORCE_SENSORS};
+    use crate::pipeline::{Fault, Loop, Saturation, Wrench, MAX_FORCE_SENSORS};
     use crate::presets::seed003::{
         seed003_arm, seed003_control, SEED003_JOINTS, SEED003_OBSERVER_GAIN,
     };
@@ -1102,6 +1155,104 @@ mod tests {
         let mut config = seed003_control(&q).unwrap();
         config.ts = 1e-3;
         assert_eq!(config.build().err(), Some(Error::Inconsistent("joint_ts")));
+    }
+
+    /// Reliability issue: the arm's frozen-sensor watchdog. Joint 1's
+    /// encoder freezes while it is asked to move 29 deg and joint 3 swings:
+    /// the fault latches once joint 1's valves have sat at a rail for
+    /// `FROZEN_TIME`, whatever the other joints do; the same command with
+    /// joint 1 moving latches nothing.
+    #[test]
+    fn a_frozen_muscle_encoder_is_caught_while_other_joints_move() {
+        let arm = seed003_arm::<f64>().unwrap();
+        let q = SVector::<f64, SEED003_JOINTS>::from([0.0, 0.4, 0.0, 0.6, 0.0, 0.2, 0.0]);
+        let (x, _) = arm.equilibrium(&q, 3e5).unwrap();
+        let base = arm.true_readings(&x);
+        let mut far = target(q);
+        far.position[1] += 0.5;
+        let ts = crate::presets::seed003::SEED003_SAMPLE_TIME;
+        let frozen_ticks = (crate::pipeline::FROZEN_TIME / ts).ceil() as usize;
+        let run = |joint_1_moves: bool| {
+            let mut control = seed003_control(&q).unwrap().build().unwrap();
+            let mut first_railed = None;
+            for k in 0..4 * frozen_ticks {
+                let t = k as f64 * ts;
+                let mut meas = base;
+                meas.joints[3].angle += 0.02 * (core::f64::consts::TAU * t).sin();
+                if joint_1_moves {
+                    meas.joints[1].angle += 0.1 * t;
+                }
+                let out = control.tick(far, &meas);
+                if out.railed(1) && first_railed.is_none() {
+                    first_railed = Some(k);
+                }
+                if let Some(fault) = control.fault() {
+                    return (Some(fault), first_railed, k);
+                }
+            }
+            (None, first_railed, 4 * frozen_ticks)
+        };
+        let (fault, railed, at) = run(false);
+        assert_eq!(fault, Some(Fault::FrozenSensor));
+        let railed = railed.unwrap();
+        assert_eq!(
+            at - railed,
+            frozen_ticks,
+            "railed at {railed}, latched at {at}"
+        );
+        let (fault, railed, _) = run(true);
+        assert!(railed.is_some());
+        assert_eq!(fault, None);
+    }
+
+    /// Reliability issue: the arm holds its pressures on a fault. A dead
+    /// encoder latches the fault; every muscle joint's pressure loops then
+    /// track the references of the last good tick (not the co-contraction
+    /// `P0` of the closed hold) and act on a pressure error, the motors go
+    /// to zero torque; with `HoldClosed` on every joint the loop holds its
+    /// fixed safe command.
+    #[test]
+    fn the_arm_holds_its_last_pressures_on_a_fault() {
+        let arm = seed003_arm::<f64>().unwrap();
+        let q = SVector::<f64, SEED003_JOINTS>::from([0.0, 0.4, 0.0, 0.6, 0.0, 0.2, 0.0]);
+        let (x, _) = arm.equilibrium(&q, 3e5).unwrap();
+        let meas = arm.true_readings(&x);
+        let config = seed003_control(&q)
+            .unwrap()
+            .with_feedforward(FeedForward::Gravity);
+        let mut control = config.build().unwrap();
+        let mut good = control.tick(target(q), &meas);
+        for _ in 0..20 {
+            good = control.tick(target(q), &meas);
+        }
+        let mut dead = meas;
+        dead.joints[0].angle = f64::NAN;
+        let mut low = dead;
+        for m in low.joints.iter_mut() {
+            m.pressure_up -= 0.5e5;
+        }
+        let held = control.tick(target(q), &low);
+        assert_eq!(control.fault(), Some(Fault::NonFiniteMeasurement));
+        let mut loaded = 0;
+        for (k, j) in arm.joints().iter().enumerate() {
+            match j.actuator {
+                crate::plant::arm::JointActuator::Muscle(_) => {
+                    let refs = held.joints[k].pressure_ref;
+                    assert_eq!(refs, good.joints[k].pressure_ref, "joint {k}");
+                    loaded += usize::from(refs != MusclePair::both(3e5));
+                    // the upper muscle reads 0.5 bar low: its valve fills
+                    assert!(held.joints[k].valve.up > 5.0, "joint {k}: {held:?}");
+                }
+                _ => assert_eq!(held.motor_torque[k], 0.0),
+            }
+        }
+        // gravity loads joints 1 and 3: their references are not P0's
+        assert!(loaded >= 2, "{held:?}");
+        // hold closed on every muscle joint: the fixed safe command
+        let closed = config.with_safe_state(crate::pipeline::SafeState::HoldClosed);
+        let mut control = closed.build().unwrap();
+        control.tick(target(q), &meas);
+        assert_eq!(control.tick(target(q), &low), control.safe_command());
     }
 
     proptest! {
