@@ -43,19 +43,18 @@ from pam._pam import (
     allocate_torque,
     identify_arx,
     impedance_torque,
-    loop_gain,
     muscle_force,
     muscle_torque_coefficients,
     muscle_volume,
     poly_mul,
     poly_roots,
     schedule_weights_deg,
-    solve_diophantine,
     valve_chamber_flow,
     valve_command_for_flow,
     valve_mass_flow,
 )
-from pam import arms, scenarios, seed000, seed002_muscle, seed003, urdf
+from pam import arms, lti, scenarios, seed000, seed002_muscle, seed003, urdf
+from pam.lti import linearize, loop_gain, solve_diophantine
 from pam.run import Run, StepMetrics, load_run, simulate
 
 __all__ = [
@@ -96,6 +95,8 @@ __all__ = [
     "arms",
     "identify_arx",
     "impedance_torque",
+    "linearize",
+    "lti",
     "loop_gain",
     "muscle_force",
     "muscle_torque_coefficients",
