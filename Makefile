@@ -15,14 +15,15 @@ setup: $(DEPS)
 $(DEPS): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "matplotlib>=3.7"
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.24" "matplotlib>=3.7" "scipy>=1.11"
 	touch $@
 
 # The test extras (pyproject.toml): pytest, Hypothesis, mypy's stubtest and
-# Pinocchio, the serial chain's second oracle, and pandas for Run.to_pandas.
-# Only the tests need them.
+# Pinocchio, the serial chain's second oracle, pandas for Run.to_pandas and
+# python-control (the `control` extra: pam.lti, pam.linearize). Only the
+# tests need them.
 $(TEST_DEPS): $(DEPS)
-	$(PY) -m pip install --quiet "pytest>=7" "hypothesis>=6" "mypy>=1.8" "pin>=3" "pandas>=2"
+	$(PY) -m pip install --quiet "pytest>=7" "hypothesis>=6" "mypy>=1.8" "pin>=3" "pandas>=2" "control>=0.10"
 	touch $@
 
 build: $(BUILT)

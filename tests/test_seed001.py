@@ -15,8 +15,8 @@ def pid_study() -> seed001.PidStudy:
 
 def test_simplex_lowers_iste_for_both(pid_study: seed001.PidStudy) -> None:
     for r in (pid_study.plain, pid_study.linearised):
-        assert r.search.converged
-        assert r.search.cost < r.initial_cost / 3
+        assert r.search.success
+        assert r.search.fun < r.initial_cost / 3
         assert np.all(r.search.x > 0)
 
 

@@ -68,6 +68,34 @@ def test_high_order_has_the_lower_loop_gain_at_10_to_20_hz() -> None:
     assert lo - hi > 20.0
 
 
+def test_bode_magnitude_and_phase_equal_python_controls() -> None:
+    """Fig. 6's Bode panels (scipy.signal.freqz) and pam's own loop gain
+    against python-control's frequency response of the same loop."""
+    control = pytest.importorskip("control")
+    f = seed002.frequency(n=200)
+    for gain, c in ((f.minimum, f.design.minimum), (f.high, f.design.high)):
+        loop = pam.lti.loop_transfer_function(seed002.B, c.g, seed002.A, c.f, ts=seed002.TS)
+        response = control.frequency_response(loop, 2 * np.pi * f.hz)
+        mag_db, phase_deg = 20 * np.log10(np.abs(response.magnitude)), np.degrees(np.unwrap(response.phase))
+        np.testing.assert_allclose(20 * np.log10(np.abs(gain)), mag_db, atol=1e-9)
+        np.testing.assert_allclose(np.degrees(np.unwrap(np.angle(gain))), phase_deg, atol=1e-7)
+        plotted_mag, plotted_phase = f.bode(c)
+        np.testing.assert_allclose(plotted_mag, mag_db, atol=1e-9)
+        np.testing.assert_allclose(plotted_phase, phase_deg, atol=1e-7)
+        # the integrator: -90 deg at the lowest frequency, less the delay's lag
+        assert -100.0 < plotted_phase[0] < -90.0
+
+
+def test_smoothed_square_wave_is_a_first_order_lag() -> None:
+    """The demand-filter reference: y(k) = y(k-1) + alpha (r(k) - y(k-1))
+    from rest, checked recursively against scipy's lfilter result."""
+    t = np.arange(2000) * seed002.TS
+    r, y = seed002.square_wave(t), seed002.square_wave(t, smoothed=True)
+    alpha = 1.0 - np.exp(-seed002.TS / 0.5)
+    np.testing.assert_allclose(y[1:], y[:-1] + alpha * (r[1:] - y[:-1]), atol=1e-12)
+    assert y[0] == pytest.approx(r[0])
+
+
 def test_cli_runs_both(tmp_path, capsys) -> None:
     from pam.__main__ import main
 

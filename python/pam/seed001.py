@@ -11,10 +11,11 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.optimize import OptimizeResult
 
 from pam import _pam
 from pam.plot import save
-from pam.tuning import SimplexResult, iste, nelder_mead
+from pam.tuning import iste, nelder_mead
 
 FloatArray = NDArray[np.float64]
 
@@ -57,7 +58,7 @@ def iste_cost(gains: FloatArray, *, linearising: bool) -> float:
 @dataclass(frozen=True)
 class TunedPid:
     linearising: bool
-    search: SimplexResult
+    search: OptimizeResult
     initial_cost: float
     up: FloatArray = field(repr=False)
     down: FloatArray = field(repr=False)
@@ -89,8 +90,8 @@ class PidStudy:
             up, down = r.overshoot_percent
             lines.append(
                 f"{'with' if r.linearising else 'without'} linearising element: kp {kp:.3f}, ki {ki:.3f}, "
-                f"kd {kd:.4f}; ISTE {r.search.cost:.2e} (start {r.initial_cost:.2e}, "
-                f"{r.search.evaluations} runs); overshoot +{up:.0f} % / -{down:.0f} %; "
+                f"kd {kd:.4f}; ISTE {r.search.fun:.2e} (start {r.initial_cost:.2e}, "
+                f"{r.search.nfev} runs); overshoot +{up:.0f} % / -{down:.0f} %; "
                 f"asymmetry {r.asymmetry * 1e3:.1f} mrad"
             )
         return "\n  ".join(lines)
@@ -116,8 +117,8 @@ class PidStudy:
 
 
 def pid_study(initial: tuple[float, float, float] = (1.0, 0.5, 0.02)) -> PidStudy:
-    """Tunes the joint PID by Nelder-Mead on ISTE without and with the
-    linearising element (each from the same initial gains)."""
+    """Tunes the joint PID by Nelder-Mead (scipy's) on ISTE without and
+    with the linearising element (each from the same initial gains)."""
     results = []
     for linearising in (False, True):
 

@@ -128,6 +128,7 @@ class Frequency:
     hz: FloatArray
     minimum: NDArray[np.complex128]
     high: NDArray[np.complex128]
+    design: Design
 
     def band_peak_db(self, lo: float = 10.0, hi: float = 20.0) -> tuple[float, float]:
         band = (self.hz >= lo) & (self.hz <= hi)
@@ -135,6 +136,20 @@ class Frequency:
             float(20 * np.log10(np.max(np.abs(self.minimum[band])))),
             float(20 * np.log10(np.max(np.abs(self.high[band])))),
         )
+
+    def bode(self, controller: Controller) -> tuple[FloatArray, FloatArray]:
+        """(magnitude dB, unwrapped phase deg) of ``controller``'s loop gain on
+        ``hz`` by scipy.signal.freqz from the same polynomials (in z^-1, the
+        order freqz takes), independently of the kernel's evaluation."""
+        from scipy.signal import freqz
+
+        _, h = freqz(
+            _pam.poly_mul(B, controller.g),
+            _pam.poly_mul(_pam.poly_mul(A, [1.0, -1.0]), controller.f),
+            worN=self.hz,
+            fs=1.0 / TS,
+        )
+        return 20 * np.log10(np.abs(h)), np.degrees(np.unwrap(np.angle(h)))
 
     def summary(self) -> str:
         lo, hi = self.band_peak_db()
@@ -146,11 +161,19 @@ class Frequency:
     def plot(self, path: str | Path | None = None) -> Any:
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(11, 4.5))
-        ax_n, ax_b = fig.subplots(1, 2)
-        for gain, label, color in [(self.minimum, "minimum order", "C0"), (self.high, "high order", "C1")]:
+        fig = Figure(figsize=(12, 6))
+        grid = fig.add_gridspec(2, 2, width_ratios=(1, 1.3))
+        ax_n = fig.add_subplot(grid[:, 0])
+        ax_m = fig.add_subplot(grid[0, 1])
+        ax_p = fig.add_subplot(grid[1, 1], sharex=ax_m)
+        for gain, c, label, color in [
+            (self.minimum, self.design.minimum, "minimum order", "C0"),
+            (self.high, self.design.high, "high order", "C1"),
+        ]:
             ax_n.plot(gain.real, gain.imag, color=color, label=label)
-            ax_b.semilogx(self.hz, 20 * np.log10(np.abs(gain)), color=color, label=label)
+            magnitude, phase = self.bode(c)
+            ax_m.semilogx(self.hz, magnitude, color=color, label=label)
+            ax_p.semilogx(self.hz, phase, color=color, label=label)
         ax_n.plot([-1], [0], "r+", ms=12, mew=2, label="-1")
         ax_n.set_xlim(-3, 2)
         ax_n.set_ylim(-3, 2)
@@ -160,12 +183,14 @@ class Frequency:
         ax_n.set_title("Nyquist of the loop gain")
         ax_n.grid(True, alpha=0.3)
         ax_n.legend(fontsize=8)
-        ax_b.axvspan(10, 20, color="0.9")
-        ax_b.set_xlabel("frequency (Hz)")
-        ax_b.set_ylabel("|B G / ((1 - z^-1) A F)| (dB)")
-        ax_b.set_title("Bode magnitude (Ts = 25 ms, Nyquist 20 Hz)")
-        ax_b.grid(True, which="both", alpha=0.3)
-        ax_b.legend(fontsize=8)
+        for ax in (ax_m, ax_p):
+            ax.axvspan(10, 20, color="0.9")
+            ax.grid(True, which="both", alpha=0.3)
+        ax_m.set_ylabel("|B G / ((1 - z^-1) A F)| (dB)")
+        ax_m.set_title("Bode (Ts = 25 ms, Nyquist 20 Hz)")
+        ax_m.legend(fontsize=8)
+        ax_p.set_ylabel("phase (deg)")
+        ax_p.set_xlabel("frequency (Hz)")
         fig.suptitle("Seed 002 Fig. 6: loop gain of the minimum- and high-order controllers")
         fig.tight_layout()
         return save(fig, path)
@@ -181,6 +206,7 @@ def frequency(n: int = 400) -> Frequency:
         hz=hz,
         minimum=_pam.loop_gain(B, d.minimum.g, A, d.minimum.f, hz, ts=TS),
         high=_pam.loop_gain(B, d.high.g, A, d.high.f, hz, ts=TS),
+        design=d,
     )
 
 
@@ -199,13 +225,11 @@ def square_wave(t: FloatArray, *, smoothed: bool = False) -> FloatArray:
     0.5 s, as a demand filter would shape it."""
     r = np.where((t // (SQUARE_PERIOD / 2)) % 2 == 0, SQUARE_LOW, SQUARE_HIGH)
     if smoothed:
+        from scipy.signal import lfilter
+
+        # y(k) = y(k-1) + alpha (r(k) - y(k-1)), started at rest at r(0)
         alpha = 1.0 - np.exp(-TS / 0.5)
-        out = np.empty_like(r)
-        acc = r[0]
-        for k, v in enumerate(r):
-            acc += alpha * (v - acc)
-            out[k] = acc
-        r = out
+        r = lfilter([alpha], [1.0, alpha - 1.0], r, zi=[(1.0 - alpha) * r[0]])[0]
     return r
 
 
