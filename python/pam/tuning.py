@@ -40,8 +40,8 @@ def nelder_mead(
     ``fatol``), or after ``max_iterations``. A non-finite cost counts as
     +inf, so an unstable candidate is simply rejected (scipy would carry a
     NaN). ``progress(iteration, best)`` is called every iteration."""
-    x0 = np.asarray(x0, dtype=float)
-    steps = np.broadcast_to(np.asarray(step, dtype=float), x0.shape)
+    start = np.asarray(x0, dtype=float)
+    steps = np.broadcast_to(np.asarray(step, dtype=float), start.shape)
 
     def f(x: FloatArray) -> float:
         value = float(cost(x))
@@ -58,11 +58,11 @@ def nelder_mead(
 
     return minimize(
         f,
-        x0,
+        start,
         method="Nelder-Mead",
         callback=callback,
         options={
-            "initial_simplex": np.vstack([x0, x0 + np.diag(steps)]),
+            "initial_simplex": np.vstack([start, start + np.diag(steps)]),
             "xatol": x_tol,
             "fatol": f_tol,
             "maxiter": max_iterations,
