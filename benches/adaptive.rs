@@ -179,7 +179,10 @@ fn adaptive_sample(c: &mut Criterion) {
             })
         });
         let n = control.counters();
-        let share = n.redesigns as f64 / n.steps.max(1) as f64;
+        if n.steps == 0 {
+            return; // filtered out on the command line: nothing ran to check
+        }
+        let share = n.redesigns as f64 / n.steps as f64;
         println!(
             "{name}: {} steps, {:.1} % redesigned, {} refused",
             n.steps,
