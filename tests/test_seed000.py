@@ -24,6 +24,21 @@ def test_fig8_both_controllers_remove_the_error_hybrid_faster():
     assert hybrid.overshoot < impedance.overshoot
 
 
+def test_fig8_impedance_is_the_more_conservative_on_the_ramp():
+    """Issue 12: the impedance loop's 10-90 % rise is the shorter (360 vs
+    416 ms), yet it follows the ramp less closely: it starts later, lags
+    more and accumulates more error, which is what the paper's "more
+    conservative" describes; the study says so."""
+    study = seed000.fig8_compare()
+    m, tr = study.metrics(), study.tracking()
+    assert m["impedance"].rise_time < m["hybrid"].rise_time
+    h, i = tr["hybrid"], tr["impedance"]
+    assert i.delay > h.delay + 0.02
+    assert i.max_lag > h.max_lag + 0.2
+    assert i.iae > h.iae
+    assert "the impedance loop is the more conservative, as the paper says" in study.summary()
+
+
 def test_fig9_hybrid_tracks_30_then_50_n(fig9):
     h = fig9.metrics()["hybrid"]
     assert fig9.hybrid.fault is None

@@ -185,6 +185,43 @@ def _axes(rows: int, title: str, height: float = 2.6) -> tuple[Any, Any]:
 
 # --- Fig. 8: free-motion step, hybrid vs impedance -----------------------------------------
 
+
+@dataclass(frozen=True)
+class RampTracking:
+    """How closely a response follows a ramped set-point: the figures that
+    tell a conservative loop from a fast one when the 10-90 % rise time
+    cannot (a late start that catches up with an overshoot shortens it)."""
+
+    delay: float
+    """Time by which the response passes 10 % of the move after the set-point does (s)."""
+    max_lag: float
+    """Largest set-point minus angle while the set-point ramps (deg)."""
+    iae: float
+    """Integral of |set-point - angle| over the run (deg s)."""
+
+    def summary(self) -> str:
+        return f"{self.delay * 1e3:.0f} ms behind at 10 %, lag up to {self.max_lag:.2f} deg, IAE {self.iae:.3f} deg s"
+
+
+def ramp_tracking(run: Run, step: int = 0) -> RampTracking:
+    """``RampTracking`` of move ``step`` of ``run``'s set-point."""
+    first, last = run.steps()[step]
+    t, y, r = run.time, run.angle_deg, run.setpoint_deg
+    start, target = float(r[first - 1]), float(r[last])
+    sign = np.sign(target - start)
+
+    def passes(x: FloatArray) -> float:
+        idx = np.flatnonzero(sign * (x - start) >= 0.1 * abs(target - start))
+        return float(t[idx[0]]) if idx.size else float("nan")
+
+    ramp = slice(first, last + 1)
+    return RampTracking(
+        delay=passes(y) - passes(r),
+        max_lag=float(np.max(sign * (r[ramp] - y[ramp]))),
+        iae=float(np.trapezoid(np.abs(r - y), t)),
+    )
+
+
 FIG8_START_DEG = 30.0
 FIG8_STEP_DEG = 10.0
 FIG8_STEP_TIME = 0.5
@@ -200,9 +237,23 @@ class StepComparison:
     def metrics(self) -> dict[str, StepMetrics]:
         return {name: run.step_metrics() for name, run in (("hybrid", self.hybrid), ("impedance", self.impedance))}
 
-    def summary(self) -> str:
-        return "; ".join(f"{name}: {m.summary()}" for name, m in self.metrics().items())
+    def tracking(self) -> dict[str, RampTracking]:
+        return {name: ramp_tracking(run) for name, run in (("hybrid", self.hybrid), ("impedance", self.impedance))}
 
+    def summary(self) -> str:
+        m, tr = self.metrics(), self.tracking()
+        h, i = tr["hybrid"], tr["impedance"]
+        verdict = (
+            "the impedance loop is the more conservative, as the paper says"
+            if i.delay > h.delay and i.max_lag > h.max_lag
+            else "DEPARTURE: the impedance loop tracks the ramp more closely than the hybrid one, against the paper"
+        )
+        return (
+            "; ".join(f"{name}: {s.summary()}" for name, s in m.items())
+            + f". Tracking the ramp: hybrid {h.summary()}; impedance {i.summary()}: {verdict}. Its shorter "
+            f"10-90 % rise ({m['impedance'].rise_time * 1e3:.0f} vs {m['hybrid'].rise_time * 1e3:.0f} ms) "
+            "comes from starting later and catching up with an overshoot, not from tracking faster"
+        )
     def plot(self, path: str | Path | None = None) -> Any:
         fig, (ax, ax_p) = _axes(2, "Seed 000 Fig. 8: 10 deg step at 20 deg/s, 3 kg tip, free motion", 3.2)
         ax.plot(self.hybrid.time, self.hybrid.setpoint_deg, "--", color="0.4", label="set-point")
