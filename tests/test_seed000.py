@@ -135,3 +135,24 @@ def test_force_set_point_changes_at_run_time():
     with pytest.raises(_pam.PamError) as info:
         loop.set_force_setpoint([])
     assert info.value.parameter == "force_setpoint"
+
+
+def test_light_loads_limit_cycle_is_a_linear_instability():
+    """Issue 12: the paper's gains limit-cycle on light loads because the
+    position loop's gain margin falls below 1 (the loop gain goes with
+    1/inertia), not because of a nonlinearity: the linearised margin
+    crosses 1 between 1 and 1.5 kg, where the simulated amplitude collapses;
+    removing hysteresis, the dead band or the leak, a faster spool or sample
+    time, or stiffer pressure loops leaves the bare arm cycling by degrees;
+    only the light-load tuning stops it."""
+    pytest.importorskip("control")
+    study = seed000.light_loads()
+    assert study.unstable_masses() == [0.0, 0.5, 1.0]
+    assert study.cycles[0.0][0] > 5.0 and 8.0 < study.cycles[0.0][1] < 16.0
+    assert study.cycles[1.5][0] < 0.1 and study.cycles[3.0][0] < 0.01
+    for label, (pp, _) in study.suspects.items():
+        if label.startswith("light-load tuning"):
+            assert pp < 0.2, label
+        else:
+            assert pp > 3.0, label
+    assert "a linear instability" in study.summary()

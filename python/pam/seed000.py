@@ -748,6 +748,168 @@ def fig11_map(
     return ForceMap(result, tuple(masses), tuple(forces))
 
 
+# --- Light loads: why the paper's gains limit-cycle below about 1.5 kg ----------------------
+
+LIGHT_MASSES = (0.0, 0.5, 1.0, 1.5, 2.0, 3.0)
+#: Hold 40 deg, step to 41 deg at 1 s (the step excites the loop whatever
+#: the valve leak does), 4 s; the amplitude is measured over the last 1.5 s.
+LIGHT_HOLD_DEG, LIGHT_STEP_DEG, LIGHT_STEP_TIME, LIGHT_DURATION, LIGHT_WINDOW = 40.0, 41.0, 1.0, 4.0, 1.5
+#: The suspects, each changed alone on the bare arm (0 kg) under the
+#: paper's gains: (label, Rig keywords, CascadeLoop keywords).
+LIGHT_SUSPECTS: tuple[tuple[str, dict[str, Any], dict[str, Any]], ...] = (
+    ("paper's rig and gains", {}, {}),
+    ("no muscle hysteresis", {"hysteresis": False}, {}),
+    ("no valve dead band", {"valve_dead_band": 0.0}, {}),
+    ("no valve leak", {"valve_leak_fraction": 0.0}, {}),
+    ("spool 10x faster (0.25 ms)", {"spool_time_constant": 2.5e-4}, {}),
+    ("sample time 0.5 ms", {}, {"ts": 0.0005}),
+    ("derivative filter 2 ms", {}, {"position_derivative_filter": 0.002}),
+    ("pressure PIs 4x", {}, {"pressure_gains": [16.0, 16.0]}),
+    ("light-load tuning (gains / 4, 2 ms filter)", {}, {
+        "position_gains": list(LIGHT_LOAD_GAINS), "position_derivative_filter": LIGHT_LOAD_DERIVATIVE_FILTER}),
+)
+
+
+def light_load_run(tip_mass: float, rig_options: dict[str, Any] | None = None, **loop_options: Any) -> Run:
+    """The light-load test in free motion: ``pam.Rig(tip_mass,
+    **rig_options)`` under the cascade (paper's gains unless
+    ``loop_options`` say otherwise) holding 40 deg, a 1 deg step at 1 s."""
+    ts = loop_options.get("ts", 0.002)
+    setpoint = _pam.Setpoint(LIGHT_HOLD_DEG, ts=ts, steps=[(LIGHT_STEP_TIME, LIGHT_STEP_DEG)])
+    return simulate(
+        _pam.Rig(tip_mass=tip_mass, **(rig_options or {})),
+        _pam.CascadeLoop(**loop_options),
+        setpoint,
+        duration=LIGHT_DURATION,
+        title=f"{tip_mass:g} kg",
+    )
+
+
+def limit_cycle(run: Run) -> tuple[float, float]:
+    """Peak-to-peak angle (deg) over the last ``LIGHT_WINDOW`` s and its
+    dominant frequency (Hz, 0 for a still arm)."""
+    w = run.time > run.time[-1] - LIGHT_WINDOW
+    y = run.angle_deg[w] - np.mean(run.angle_deg[w])
+    spectrum = np.abs(np.fft.rfft(y))
+    freqs = np.fft.rfftfreq(len(y), float(run.time[1] - run.time[0]))
+    return float(np.ptp(y)), float(freqs[np.argmax(spectrum)]) if np.ptp(y) > 1e-3 else 0.0
+
+
+def position_loop_margin(tip_mass: float) -> tuple[float, float, float]:
+    """The cascade's loop gain at the angle sensor, linearised at 40 deg
+    (``pam.linearize``): the gain margin at its -180 deg crossing between 5
+    and 50 Hz, that frequency (Hz), and the largest closed-loop pole modulus
+    (> 1: unstable). NaN without python-control."""
+    try:
+        import control  # noqa: F401
+    except ImportError:
+        return float("nan"), float("nan"), float("nan")
+    from pam.lti import linearize
+
+    loop = _pam.CascadeLoop()
+    gain = linearize(_pam.Rig(tip_mass=tip_mass), loop, angle_deg=LIGHT_HOLD_DEG, open_loop=True)
+    closed = linearize(_pam.Rig(tip_mass=tip_mass), loop, angle_deg=LIGHT_HOLD_DEG)
+    w = 2 * np.pi * np.logspace(np.log10(5.0), np.log10(50.0), 4000)
+    response = np.asarray(gain(np.exp(1j * w * loop.ts))).ravel()
+    phase = np.unwrap(np.angle(response))
+    crossing = np.flatnonzero(np.diff(np.sign(np.sin(phase))) != 0)
+    crossing = crossing[np.cos(phase[crossing]) < 0]
+    if crossing.size == 0:
+        return float("inf"), float("nan"), float(np.max(np.abs(closed.poles())))
+    k = crossing[0]
+    return float(1.0 / abs(response[k])), float(w[k] / (2 * np.pi)), float(np.max(np.abs(closed.poles())))
+
+
+@dataclass(frozen=True)
+class LightLoadStudy:
+    """Issue 12: the paper's position gains on light tip masses, and which
+    part of the model makes them limit-cycle."""
+
+    runs: dict[float, Run]
+    cycles: dict[float, tuple[float, float]]
+    """Peak-to-peak (deg) and frequency (Hz) per tip mass."""
+    margins: dict[float, tuple[float, float, float]]
+    """Gain margin, its frequency (Hz) and the largest closed-loop pole modulus per tip mass."""
+    suspects: dict[str, tuple[float, float]]
+    """Peak-to-peak (deg) and frequency (Hz) at 0 kg with each suspect changed."""
+
+    def unstable_masses(self) -> list[float]:
+        return [m for m, (gm, _, _) in self.margins.items() if gm < 1.0]
+
+    def summary(self) -> str:
+        rows = "; ".join(
+            f"{m:g} kg {pp:.3f} deg p-p" + (f" at {f:.1f} Hz" if f else "")
+            + ("" if np.isnan(self.margins[m][0]) else f", gain margin {self.margins[m][0]:.2f}")
+            for m, (pp, f) in self.cycles.items()
+        )
+        base = self.suspects[LIGHT_SUSPECTS[0][0]][0]
+        suspects = "; ".join(f"{k} {pp:.2f} deg" for k, (pp, _) in self.suspects.items())
+        linear = (
+            "(the linear margins need python-control: pip install 'pam[control]')"
+            if np.isnan(next(iter(self.margins.values()))[0])
+            else f"The linearised position loop has a gain margin below 1 at {', '.join(f'{m:g}' for m in self.unstable_masses())} kg "
+            f"(its closed loop has a pole outside the unit circle there): the limit cycle is a linear instability "
+            f"bounded by the valves' rails, not a nonlinearity."
+        )
+        return (
+            f"paper's gains, 40 -> 41 deg: {rows}. {linear} The loop gain scales with 1/inertia, which falls 7.6x "
+            f"from 3 kg to the bare arm, and its -180 deg crossing (about 13 Hz) is set by the pressure loops and "
+            f"valves. At 0 kg, each suspect changed alone ({base:.2f} deg as built): {suspects}. Only lower "
+            f"position gains remove it, hence the light-load tuning of Fig. 11-12 (a quarter of the gains)."
+        )
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(11.0, 7.4))
+        ax_t, ax_m, ax_s = fig.add_subplot(2, 1, 1), fig.add_subplot(2, 2, 3), fig.add_subplot(2, 2, 4)
+        fig.suptitle("Seed 000, paper's position gains on light tip masses: why they limit-cycle")
+        for i, (m, run) in enumerate(self.runs.items()):
+            w = run.time > run.time[-1] - 0.5
+            ax_t.plot(run.time[w], run.angle_deg[w] - LIGHT_STEP_DEG, color=f"C{i}", label=f"{m:g} kg")
+        ax_t.set_xlabel("time (s)")
+        ax_t.set_ylabel("angle - 41 deg (deg)")
+        ax_t.set_title("the last 0.5 s of the hold after the 40 -> 41 deg step", fontsize=9)
+        ax_t.legend(loc="center left", bbox_to_anchor=(1.0, 0.5), fontsize=8)
+        ax_t.grid(True, alpha=0.3)
+        masses = list(self.cycles)
+        ax_m.semilogy(masses, [max(self.cycles[m][0], 1e-4) for m in masses], "o-", color="C3", label="simulated p-p (deg)")
+        ax_m.set_xlabel("tip mass (kg)")
+        ax_m.set_ylabel("peak-to-peak angle (deg)", color="C3")
+        ax_m.grid(True, alpha=0.3)
+        ax_g = ax_m.twinx()
+        ax_g.plot(masses, [self.margins[m][0] for m in masses], "s--", color="C0", label="gain margin (linearised)")
+        ax_g.axhline(1.0, color="C0", lw=0.8, ls=":")
+        ax_g.set_ylabel("gain margin near 13 Hz (1)", color="C0")
+        ax_m.set_title("limit cycle against the linear margin", fontsize=9)
+        labels = list(self.suspects)
+        values = [self.suspects[k][0] for k in labels]
+        ax_s.barh(range(len(labels)), values, color="C2")
+        for y, v in enumerate(values):
+            ax_s.text(v + 0.1, y, f"{v:.2f}", va="center", fontsize=7)
+        ax_s.set_yticks(range(len(labels)), labels, fontsize=8)
+        ax_s.invert_yaxis()
+        ax_s.set_xlabel("peak-to-peak angle at 0 kg (deg)")
+        ax_s.set_title("each suspect changed alone, bare arm", fontsize=9)
+        ax_s.grid(True, axis="x", alpha=0.3)
+        fig.tight_layout()
+        return save(fig, path)
+
+
+def light_loads(masses: Sequence[float] = LIGHT_MASSES, **_: object) -> LightLoadStudy:
+    """Seed 000: why the paper's position gains limit-cycle below about 1.5 kg (issue 12 evidence)."""
+    runs = {m: light_load_run(m) for m in masses}
+    suspects = {}
+    for label, rig_options, loop_options in LIGHT_SUSPECTS:
+        suspects[label] = limit_cycle(light_load_run(0.0, rig_options, **loop_options))
+    return LightLoadStudy(
+        runs=runs,
+        cycles={m: limit_cycle(run) for m, run in runs.items()},
+        margins={m: position_loop_margin(m) for m in masses},
+        suspects=suspects,
+    )
+
+
 STUDIES: dict[str, Callable[..., Any]] = {
     "fig8-compare": fig8_compare,
     "fig9-collision": fig9_collision,
@@ -756,4 +918,5 @@ STUDIES: dict[str, Callable[..., Any]] = {
     "fig12-masses": fig12_masses,
     "estimators": estimator_study,
     "schedule": schedule_study,
+    "light-loads": light_loads,
 }
