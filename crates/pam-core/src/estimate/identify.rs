@@ -107,15 +107,20 @@ use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
 // ---------------------------------------------------------------------------
-// Panic-free element access (fixed capacities, run-time sizes).
+// Panic-free element access (fixed capacities, run-time sizes); also the
+// Diophantine solver's.
 
 #[inline]
-fn at<T: Real, const R: usize, const C: usize>(m: &SMatrix<T, R, C>, i: usize, j: usize) -> T {
+pub(crate) fn at<T: Real, const R: usize, const C: usize>(
+    m: &SMatrix<T, R, C>,
+    i: usize,
+    j: usize,
+) -> T {
     m.get((i, j)).copied().unwrap_or_else(T::zero)
 }
 
 #[inline]
-fn put<T: Real, const R: usize, const C: usize>(
+pub(crate) fn put<T: Real, const R: usize, const C: usize>(
     m: &mut SMatrix<T, R, C>,
     i: usize,
     j: usize,
@@ -127,12 +132,12 @@ fn put<T: Real, const R: usize, const C: usize>(
 }
 
 #[inline]
-fn el<T: Real, const N: usize>(v: &SVector<T, N>, i: usize) -> T {
+pub(crate) fn el<T: Real, const N: usize>(v: &SVector<T, N>, i: usize) -> T {
     v.get(i).copied().unwrap_or_else(T::zero)
 }
 
 #[inline]
-fn set_el<T: Real, const N: usize>(v: &mut SVector<T, N>, i: usize, x: T) {
+pub(crate) fn set_el<T: Real, const N: usize>(v: &mut SVector<T, N>, i: usize, x: T) {
     if let Some(e) = v.get_mut(i) {
         *e = x;
     }

@@ -38,7 +38,8 @@
 //! stored in a fixed [`SYLVESTER_CAPACITY`]-square nalgebra matrix, the
 //! unused block set to the identity, its `F` and `G` columns scaled by
 //! `1 / max|a_i|` and `1 / max|b_i|` (seed 002's `B` is 100 times smaller
-//! than its `A`), and solved by LU with full pivoting. A pivot below
+//! than its `A`), and solved by LU with full pivoting ([`FullPivLu`]:
+//! nalgebra's algorithm with checked element access). A pivot below
 //! `16 eps` times the largest one means "not coprime" and is reported as
 //! `Inconsistent("b")` rather than returned as a meaningless huge solution.
 //! So is a *nearly* common root, which leaves the pivots regular but the
@@ -64,6 +65,7 @@
 //! member of the family, which gives the closed loop unit static gain.
 
 use crate::error::Error;
+use crate::estimate::identify::{at, el, put, set_el};
 use crate::linear::poly::Poly;
 use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
@@ -197,9 +199,8 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
                 *x = *c;
             }
         }
-        let lu = m.full_piv_lu();
-        let u = lu.u();
-        let pivots = u.diagonal();
+        let lu = FullPivLu::new(m);
+        let pivots = lu.pivots();
         let largest = pivots.iter().fold(T::zero(), |m, p| m.max(p.abs()));
         let smallest = pivots.iter().fold(largest, |m, p| m.min(p.abs()));
         // (written so that a NaN pivot also counts as singular)
@@ -207,7 +208,7 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         if !regular {
             return Err(Error::Inconsistent("b"));
         }
-        let x = lu.solve(&rhs).ok_or(Error::Inconsistent("b"))?;
+        let x = lu.solve(rhs).ok_or(Error::Inconsistent("b"))?;
         let mut fc = [T::zero(); N];
         for (slot, v) in fc.iter_mut().zip(x.iter()).take(f_len) {
             *slot = *v / sa;
@@ -324,6 +325,143 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
                 - self.t.coeff(k);
             m.max(e.abs())
         })
+    }
+}
+
+/// `P M Q = L U` of the `S x S` Sylvester matrix by Gaussian elimination
+/// with full pivoting (Golub & Van Loan, *Matrix Computations*, 4th ed.,
+/// algorithm 3.4.3), `L` unit lower and `U` upper triangular in one matrix.
+///
+/// It is nalgebra's `FullPivLU::new` and `solve` step for step (the same
+/// pivot search, column-major with the first largest `|m_ij|` winning, and
+/// the same floating-point operations in the same order, so the same
+/// pivots and solution to the last bit), with every element access
+/// checked: nalgebra's index assertions and slice splits stay in optimised
+/// code, which the firmware's panic-never link check found reachable from
+/// the RST design.
+struct FullPivLu<T> {
+    lu: SMatrix<T, S, S>,
+    /// Row swaps `(i, row)` in order, `rows` of them.
+    row_swaps: [(usize, usize); S],
+    rows: usize,
+    /// Column swaps `(i, column)` in order, `columns` of them.
+    column_swaps: [(usize, usize); S],
+    columns: usize,
+}
+
+impl<T: Real> FullPivLu<T> {
+    fn new(mut m: SMatrix<T, S, S>) -> Self {
+        let mut lu = Self {
+            lu: SMatrix::zeros(),
+            row_swaps: [(0, 0); S],
+            rows: 0,
+            column_swaps: [(0, 0); S],
+            columns: 0,
+        };
+        for i in 0..S {
+            // The largest |m_rc| of the block (i.., i..), scanned by columns.
+            let (mut r, mut c) = (i, i);
+            let mut largest = at(&m, i, i).abs();
+            for col in i..S {
+                for row in i..S {
+                    let v = at(&m, row, col).abs();
+                    if v > largest {
+                        largest = v;
+                        (r, c) = (row, col);
+                    }
+                }
+            }
+            let diag = at(&m, r, c);
+            if diag == T::zero() {
+                // The rest of the matrix is zero.
+                break;
+            }
+            if c != i {
+                for row in 0..S {
+                    swap(&mut m, (row, i), (row, c));
+                }
+                record(&mut lu.column_swaps, &mut lu.columns, (i, c));
+            }
+            if r != i {
+                record(&mut lu.row_swaps, &mut lu.rows, (i, r));
+                for col in 0..=i {
+                    swap(&mut m, (i, col), (r, col));
+                }
+            }
+            let inv_diag = T::one() / diag;
+            for row in i + 1..S {
+                let x = at(&m, row, i) * inv_diag;
+                put(&mut m, row, i, x);
+            }
+            for col in i + 1..S {
+                if r != i {
+                    swap(&mut m, (i, col), (r, col));
+                }
+                let a = -at(&m, i, col);
+                for row in i + 1..S {
+                    let x = a * at(&m, row, i) + at(&m, row, col);
+                    put(&mut m, row, col, x);
+                }
+            }
+        }
+        lu.lu = m;
+        lu
+    }
+
+    /// The diagonal of `U`: the pivots (0 from where the rest was zero).
+    fn pivots(&self) -> SVector<T, S> {
+        SVector::from_fn(|i, _| at(&self.lu, i, i))
+    }
+
+    /// `x` with `M x = b`; `None` if `M` is singular (a zero pivot).
+    fn solve(&self, mut b: SVector<T, S>) -> Option<SVector<T, S>> {
+        if at(&self.lu, S - 1, S - 1) == T::zero() {
+            return None;
+        }
+        for &(i, r) in self.row_swaps.iter().take(self.rows) {
+            swap(&mut b, (i, 0), (r, 0));
+        }
+        // L y = P b (unit diagonal), then U z = y.
+        for i in 0..S {
+            let coeff = -el(&b, i);
+            for row in i + 1..S {
+                let x = coeff * at(&self.lu, row, i) + el(&b, row);
+                set_el(&mut b, row, x);
+            }
+        }
+        // Every pivot is non-zero here: a zero one ends the elimination
+        // and leaves the last one zero.
+        for i in (0..S).rev() {
+            let coeff = el(&b, i) / at(&self.lu, i, i);
+            set_el(&mut b, i, coeff);
+            for row in 0..i {
+                let x = -coeff * at(&self.lu, row, i) + el(&b, row);
+                set_el(&mut b, row, x);
+            }
+        }
+        for &(i, c) in self.column_swaps.iter().take(self.columns).rev() {
+            swap(&mut b, (i, 0), (c, 0));
+        }
+        Some(b)
+    }
+}
+
+/// Swaps two elements of `m` (nothing for an index outside it).
+fn swap<T: Real, const R: usize, const C: usize>(
+    m: &mut SMatrix<T, R, C>,
+    (i, j): (usize, usize),
+    (k, l): (usize, usize),
+) {
+    let x = at(m, i, j);
+    put(m, i, j, at(m, k, l));
+    put(m, k, l, x);
+}
+
+/// Appends `swap` to the first `len` entries of `swaps`.
+fn record(swaps: &mut [(usize, usize); S], len: &mut usize, swap: (usize, usize)) {
+    if let Some(slot) = swaps.get_mut(*len) {
+        *slot = swap;
+        *len += 1;
     }
 }
 
@@ -664,8 +802,51 @@ pub(crate) mod tests {
         Ok(())
     }
 
+    /// `FullPivLu` against nalgebra's `full_piv_lu` on the same matrix:
+    /// the same pivots and the same solution (or both singular), bit for
+    /// bit, at `T`.
+    fn lu_matches_nalgebra<T: Real>(
+        entries: &[f64],
+        zeros: &[bool],
+        n: usize,
+        rhs: &[f64],
+    ) -> Result<(), TestCaseError> {
+        let mut m = SMatrix::<T, S, S>::zeros();
+        for (k, (&x, &z)) in entries.iter().zip(zeros).enumerate() {
+            let (i, j) = (k % S, k / S);
+            if i < n && j < n && !z {
+                m[(i, j)] = T::lit(x);
+            }
+        }
+        for i in n..S {
+            m[(i, i)] = T::one();
+        }
+        let b = SVector::<T, S>::from_fn(|i, _| T::lit(rhs[i]));
+        let ours = FullPivLu::new(m);
+        let theirs = m.full_piv_lu();
+        let bits = |v: &SVector<T, S>| v.iter().map(|x| x.as_f64().to_bits()).collect::<Vec<_>>();
+        prop_assert_eq!(bits(&ours.pivots()), bits(&theirs.u().diagonal()));
+        match (ours.solve(b), theirs.solve(&b)) {
+            (Some(x), Some(y)) => prop_assert_eq!(bits(&x), bits(&y)),
+            (None, None) => {}
+            (x, y) => prop_assert!(false, "ours {:?}, nalgebra's {:?}", x, y),
+        }
+        Ok(())
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(400))]
+        /// Dense, sparse (ties and zero pivots: about one entry in three is
+        /// zero) and rank-deficient matrices of every size up to 16.
+        #[test]
+        fn full_pivot_lu_is_nalgebras(entries in proptest::collection::vec(-10.0f64..10.0, S * S),
+                                      zeros in proptest::collection::vec(proptest::bool::weighted(0.35), S * S),
+                                      n in 1usize..=S,
+                                      rhs in proptest::collection::vec(-5.0f64..5.0, S)) {
+            lu_matches_nalgebra::<f64>(&entries, &zeros, n, &rhs)?;
+            lu_matches_nalgebra::<f32>(&entries, &zeros, n, &rhs)?;
+        }
+
         #[test]
         fn identity_holds_f64(a in proptest::collection::vec(-1.5f64..1.5, 1..5),
                               b in proptest::collection::vec(0.05f64..1.0, 1..4),

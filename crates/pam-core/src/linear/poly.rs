@@ -363,7 +363,9 @@ impl<T: Real, const N: usize> Poly<T, N> {
         let at_zero = d.iter().rev().take_while(|c| **c == T::zero()).count();
         let core = d.get(..d.len().saturating_sub(at_zero)).unwrap_or(&[]);
         let k = core.len().saturating_sub(1);
-        let (moving, zeros) = out.split_at_mut(k);
+        // k <= m = out.len() (core is a prefix of d); the min shows the
+        // optimiser, so the split cannot panic (the firmware's link check).
+        let (moving, zeros) = out.split_at_mut(k.min(out.len()));
         for z in zeros.iter_mut() {
             *z = (T::zero(), T::zero());
         }
