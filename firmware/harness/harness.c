@@ -1120,13 +1120,15 @@ static void check_arm_abi_and_bad_calls(void) {
     PamArm7Options opt, seed003;
     PamArm7Command some;
     memset(&seed003, 0x5a, sizeof seed003);
-    CHECK(sizeof(PamArm7Options) == 16 && pam_arm7_options_default(NULL) == PAM_ERR_BAD_POINTER &&
+    CHECK(sizeof(PamArm7Options) == 20 && pam_arm7_options_default(NULL) == PAM_ERR_BAD_POINTER &&
               pam_arm7_options_default(&seed003) == PAM_OK && seed003.ts_s == ARM_TS &&
               seed003.feedforward == PAM_FEEDFORWARD_FULL &&
-              seed003.pressure == PAM_PRESSURE_FLATNESS && seed003.observer_gain_per_s == 20.0f,
-          "arm7_options_default: %zu bytes, ts %g, feed-forward %d, pressure %d, K_O %g",
+              seed003.pressure == PAM_PRESSURE_FLATNESS && seed003.observer_gain_per_s == 20.0f &&
+              seed003.safe_state == PAM_SAFE_HOLD_PRESSURE,
+          "arm7_options_default: %zu bytes, ts %g, feed-forward %d, pressure %d, K_O %g, safe "
+          "state %d",
           sizeof(PamArm7Options), (double)seed003.ts_s, seed003.feedforward, seed003.pressure,
-          (double)seed003.observer_gain_per_s);
+          (double)seed003.observer_gain_per_s, seed003.safe_state);
     CHECK(pam_arm7_init_options(NULL, q, &seed003) == PAM_ERR_BAD_POINTER &&
               pam_arm7_init_options((PamArm7 *)(void *)(buf.raw + 4), q, &seed003) ==
                   PAM_ERR_BAD_POINTER,
@@ -1143,30 +1145,33 @@ static void check_arm_abi_and_bad_calls(void) {
         float k_o;
         const float *pose;
         int32_t want;
+        int32_t safe_state;
     } bad_options[] = {
-        {0.0f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS},
-        {-ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS},
-        {NAN, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS},
-        {INFINITY, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 0.0f, q, PAM_ERR_INVALID_TS},
-        {ARM_TS, 3, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_ARG},
-        {ARM_TS, -1, PAM_PRESSURE_PI, 0.0f, q, PAM_ERR_INVALID_ARG},
-        {ARM_TS, PAM_FEEDFORWARD_FULL, 2, 20.0f, q, PAM_ERR_INVALID_ARG},
-        {ARM_TS, PAM_FEEDFORWARD_FULL, -1, 0.0f, q, PAM_ERR_INVALID_ARG},
-        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, -1.0f, q, PAM_ERR_INVALID_ARG},
-        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, NAN, q, PAM_ERR_INVALID_ARG},
-        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, INFINITY, q, PAM_ERR_INVALID_ARG},
+        {0.0f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS, PAM_SAFE_HOLD_PRESSURE},
+        {-ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS, PAM_SAFE_HOLD_PRESSURE},
+        {NAN, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_TS, PAM_SAFE_HOLD_PRESSURE},
+        {INFINITY, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 0.0f, q, PAM_ERR_INVALID_TS, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, 3, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, -1, PAM_PRESSURE_PI, 0.0f, q, PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, 2, 20.0f, q, PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, -1, 0.0f, q, PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, -1.0f, q, PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, NAN, q, PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, INFINITY, q, PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
         {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, far_pose,
-         PAM_ERR_INVALID_ARG},
+         PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
         {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, nan_pose,
-         PAM_ERR_INVALID_ARG},
+         PAM_ERR_INVALID_ARG, PAM_SAFE_HOLD_PRESSURE},
         /* 10 ms: 2 pi 30 Hz ts = 1.9, beyond the velocity filters' reach */
-        {0.01f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 0.0f, q, PAM_ERR_CONFIG},
-        {0.01f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 20.0f, q, PAM_ERR_CONFIG},
-        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, NULL, PAM_ERR_BAD_POINTER},
+        {0.01f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 0.0f, q, PAM_ERR_CONFIG, PAM_SAFE_HOLD_PRESSURE},
+        {0.01f, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 20.0f, q, PAM_ERR_CONFIG, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, NULL, PAM_ERR_BAD_POINTER, PAM_SAFE_HOLD_PRESSURE},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_FLATNESS, 20.0f, q, PAM_ERR_INVALID_ARG, 3},
+        {ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 0.0f, q, PAM_ERR_INVALID_ARG, -1},
     };
     for (size_t i = 0; i < sizeof bad_options / sizeof bad_options[0]; i++) {
         opt = (PamArm7Options){bad_options[i].ts, bad_options[i].ff, bad_options[i].pressure,
-                               bad_options[i].k_o};
+                               bad_options[i].k_o, bad_options[i].safe_state};
         CHECK(pam_arm7_init_options(&a, q, &seed003) == PAM_OK,
               "arm7_init_options before a bad one");
         int32_t rc = pam_arm7_init_options(&a, bad_options[i].pose, &opt);
@@ -1188,10 +1193,12 @@ static void check_arm_abi_and_bad_calls(void) {
           "arm7_init_options(options NULL or misaligned)");
     /* 0 switches the observer off; slow loops without flatness or observer
      * build as pam_arm7_init builds them. */
-    opt = (PamArm7Options){0.01f, PAM_FEEDFORWARD_GRAVITY, PAM_PRESSURE_PI, 0.0f};
+    opt = (PamArm7Options){0.01f, PAM_FEEDFORWARD_GRAVITY, PAM_PRESSURE_PI, 0.0f,
+                           PAM_SAFE_HOLD_PRESSURE};
     CHECK(pam_arm7_init_options(&a, q, &opt) == PAM_OK && pam_arm7_init(&a, q, 0, 0.01f) == PAM_OK,
           "a 10 ms loop with PI pressure loops and no observer");
-    opt = (PamArm7Options){ARM_TS, PAM_FEEDFORWARD_GRAVITY, PAM_PRESSURE_FLATNESS, 0.0f};
+    opt = (PamArm7Options){ARM_TS, PAM_FEEDFORWARD_GRAVITY, PAM_PRESSURE_FLATNESS, 0.0f,
+                           PAM_SAFE_HOLD_PRESSURE};
     CHECK(pam_arm7_init_options(&a, q, &opt) == PAM_OK &&
               pam_arm7_step(&a, &target, &reading, &some) == PAM_OK &&
               pam_arm7_disturbance(&a, tau) == PAM_OK && all_nan(tau, 7) &&
@@ -1245,10 +1252,12 @@ static void check_arm_abi_and_bad_calls(void) {
               pam_arm7_tool_force(&a, f3) == PAM_OK && all_nan(f3, 3),
           "disturbance %g, tool force %g without observer", (double)tau[0], (double)f3[0]);
 
-    /* pam_arm7_init_options with {ts, feed-forward, PAM_PRESSURE_PI, 0} is
-     * pam_arm7_init: the same commands, tick after tick. */
+    /* pam_arm7_init_options with {ts, feed-forward, PAM_PRESSURE_PI, 0,
+     * PAM_SAFE_HOLD_PRESSURE} is pam_arm7_init: the same commands, tick
+     * after tick. */
     static PamArm7 same;
-    opt = (PamArm7Options){ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 0.0f};
+    opt = (PamArm7Options){ARM_TS, PAM_FEEDFORWARD_FULL, PAM_PRESSURE_PI, 0.0f,
+                           PAM_SAFE_HOLD_PRESSURE};
     int same_ok = pam_arm7_init(&a, q, PAM_FEEDFORWARD_FULL, ARM_TS) == PAM_OK &&
                   pam_arm7_init_options(&same, q, &opt) == PAM_OK;
     for (int i = 0; same_ok && i < 50; i++) {

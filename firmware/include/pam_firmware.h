@@ -8,7 +8,10 @@
  *   pam_rig_*         a test plant: pam-core's seed 000 rig and RK4 step,
  *   pam_arm7_*        the seed 003 7-axis arm's decentralised cascade with
  *                     gravity or inverse-dynamics feed-forward,
- *   pam_arm7_plant_*  a test plant: pam-core's seed 003 arm and RK4 step.
+ *   pam_arm7_plant_*  a test plant: pam-core's seed 003 arm and RK4 step,
+ *   pam_rst_*         the RST pole-placement controller (seeds 001, 002),
+ *   pam_rls_*         on-line ARX identification (UD recursive least squares),
+ *   pam_adaptive_*    seed 002's adaptive pole-placement loop.
  *
  * Units are SI: rad, Pa (gauge), s, N, N*m; valve commands in V (0..10,
  * 5 = closed).
@@ -58,6 +61,18 @@ extern "C" {
  * while the angle stayed within one encoder quantum (a frozen encoder). */
 #define PAM_FAULT_FROZEN_SENSOR 6
 
+/* What a loop commands while a fault is latched (the options' safe_state,
+ * pam-core's SafeState; docs/safety.md). */
+#define PAM_SAFE_HOLD_CLOSED 0   /* both valves at the null, 5 V (they leak: a
+                                  * loaded arm sags, 8.9 deg in 10 s on the
+                                  * simulated seed 000 rig with 3 kg) */
+#define PAM_SAFE_VENT 1          /* both valves to exhaust, 0 V */
+#define PAM_SAFE_HOLD_PRESSURE 2 /* pam-core's default: the pressure PIs keep
+                                  * tracking the last good references while
+                                  * the pressure readings are valid (finite,
+                                  * within range; not after a frozen encoder),
+                                  * else hold closed for good until reset */
+
 #define PAM_CASCADE_SIZE 384
 #define PAM_CASCADE_ALIGN 8
 
@@ -89,13 +104,31 @@ int32_t pam_cascade_init(PamCascade *out, float ts_s);
  * One tick: set-point and measured joint angle (rad), measured gauge
  * pressures of the upper and lower muscle (Pa) in; valve command voltages
  * out. Returns PAM_OK; or PAM_FAULT_* (> 0) while the loop holds its safe
- * command (both valves 5 V), latched by a NaN/infinite input or command
- * until pam_cascade_reset; or a negative code, in which case nothing is
+ * state (both valves 5 V after pam_cascade_init), latched by a NaN/infinite
+ * input or command until pam_cascade_reset; or a negative code, in which case nothing is
  * written and the loop does not advance.
  */
 int32_t pam_cascade_step(PamCascade *c, float setpoint_rad, float angle_rad,
                          float pressure_up_pa, float pressure_down_pa,
                          float *valve_up_v, float *valve_down_v);
+
+/* How pam_cascade_init_options builds the loop. 8 bytes. */
+typedef struct PamCascadeOptions {
+    float ts_s;         /* sample time (s), finite and > 0; seed 000's 0.002 */
+    int32_t safe_state; /* PAM_SAFE_* while a fault is latched */
+} PamCascadeOptions;
+
+/* CascadeConfig::seed000()'s options into *out: ts_s 0.002,
+ * PAM_SAFE_HOLD_PRESSURE (pam-core's default). PAM_OK or PAM_ERR_BAD_POINTER. */
+int32_t pam_cascade_options_default(PamCascadeOptions *out);
+
+/*
+ * As pam_cascade_init, with the sample time and the safe state of *options
+ * (pam_cascade_init is this with {ts_s, PAM_SAFE_HOLD_CLOSED}).
+ * PAM_ERR_BAD_POINTER also for a NULL/misaligned options,
+ * PAM_ERR_INVALID_ARG for an unknown safe state.
+ */
+int32_t pam_cascade_init_options(PamCascade *out, const PamCascadeOptions *options);
 
 /* Clears integrators, filters and any latched fault; keeps the configuration. */
 int32_t pam_cascade_reset(PamCascade *c);
@@ -173,6 +206,28 @@ int32_t pam_hybrid_init(PamHybrid *out, float ts_s, float tip_mass_kg);
 int32_t pam_hybrid_init_force(PamHybrid *out, float ts_s, float tip_mass_kg, float f1_n,
                               float t_switch_s, float f2_n);
 
+/* How pam_hybrid_init_options builds the loop. 24 bytes. */
+typedef struct PamHybridOptions {
+    float ts_s;        /* sample time (s), finite, > 0, up to ~15.9 ms */
+    float tip_mass_kg; /* the tip mass the estimator assumes, finite, >= 0 */
+    float force_1_n;   /* force set-point from time zero */
+    float t_switch_s;  /* when force_2_n takes over; INFINITY: never */
+    float force_2_n;
+    int32_t safe_state; /* PAM_SAFE_* while a fault is latched */
+} PamHybridOptions;
+
+/* Seed 000's options into *out: 0.002 s, 3 kg, 30 N then 50 N from 5 s,
+ * PAM_SAFE_HOLD_PRESSURE (pam-core's default). PAM_OK or PAM_ERR_BAD_POINTER. */
+int32_t pam_hybrid_options_default(PamHybridOptions *out);
+
+/*
+ * As pam_hybrid_init_force with the fields of *options (pam_hybrid_init and
+ * pam_hybrid_init_force hold closed: PAM_SAFE_HOLD_CLOSED).
+ * PAM_ERR_BAD_POINTER also for a NULL/misaligned options,
+ * PAM_ERR_INVALID_ARG for an unknown safe state.
+ */
+int32_t pam_hybrid_init_options(PamHybrid *out, const PamHybridOptions *options);
+
 /*
  * Bumpless start: the position PID outputs the pressure difference dp_pa
  * (P_up = P0 - dP, P_down = P0 + dP, Pa) for zero error, typically the dP
@@ -198,8 +253,8 @@ int32_t pam_hybrid_set_force(PamHybrid *h, float force_n);
  * The angle set-point steers position mode (free motion); on impact the
  * contact observer hands the muscles to the force PID, at separation back.
  * Returns PAM_OK; or PAM_FAULT_* (> 0) while the loop holds its safe
- * command (both valves 5 V), latched by a NaN/infinite input or command
- * until pam_hybrid_reset; or a negative code, in which case nothing is
+ * state (both valves 5 V after pam_hybrid_init), latched by a NaN/infinite
+ * input or command until pam_hybrid_reset; or a negative code, in which case nothing is
  * written and the loop does not advance.
  */
 int32_t pam_hybrid_step(PamHybrid *h, float angle_setpoint_rad, float angle_rad,
@@ -346,7 +401,7 @@ typedef struct PamArm7Command {
     float pressure_ref_down_pa[PAM_ARM7_JOINTS]; /* gauge; 0 on the motor joints */
 } PamArm7Command;
 
-/* How pam_arm7_init_options builds the loop. 16 bytes. */
+/* How pam_arm7_init_options builds the loop. 20 bytes. */
 typedef struct PamArm7Options {
     /* Sample time (s), finite and > 0; seed 003's 0.0005. With flatness or
      * the observer at most about 5.3 ms (their 30 Hz velocity filters). */
@@ -356,11 +411,17 @@ typedef struct PamArm7Options {
     /* The disturbance observer's bandwidth K_O on every joint (1/s), finite
      * and >= 0; 0: no observer (no disturbance torques, no tool force). */
     float observer_gain_per_s;
+    /* PAM_SAFE_* of the muscle joints while a fault is latched: HOLD_CLOSED
+     * (valves 5 V, references 3 bar) or VENT (0 V, references 0);
+     * HOLD_PRESSURE, pam-core's default, holds closed on the arm (its gate
+     * has no pressure hold yet). The motors always go to 0 N*m. */
+    int32_t safe_state;
 } PamArm7Options;
 
 /*
  * Seed 003's loop into *out: ts_s 0.0005, PAM_FEEDFORWARD_FULL,
- * PAM_PRESSURE_FLATNESS, observer_gain_per_s 20 (SEED003_OBSERVER_GAIN).
+ * PAM_PRESSURE_FLATNESS, observer_gain_per_s 20 (SEED003_OBSERVER_GAIN),
+ * PAM_SAFE_HOLD_PRESSURE (pam-core's default; closed on the arm).
  * PAM_OK or PAM_ERR_BAD_POINTER (nothing written).
  */
 int32_t pam_arm7_options_default(PamArm7Options *out);
@@ -377,8 +438,8 @@ int32_t pam_arm7_options_default(PamArm7Options *out);
  * matter.
  * Returns PAM_OK; PAM_ERR_BAD_POINTER (out, pose_rad or options
  * NULL/misaligned); PAM_ERR_INVALID_TS; PAM_ERR_INVALID_ARG for an unknown
- * feed-forward or pressure flag, an observer gain NaN, infinite or < 0, or
- * a pose as for pam_arm7_init; PAM_ERR_CONFIG (e.g. a sample time too long
+ * feed-forward, pressure or safe-state flag, an observer gain NaN, infinite
+ * or < 0, or a pose as for pam_arm7_init; PAM_ERR_CONFIG (e.g. a sample time too long
  * for the velocity filters). On failure *out is marked not initialised.
  */
 int32_t pam_arm7_init_options(PamArm7 *out, const float pose_rad[PAM_ARM7_JOINTS],
@@ -391,7 +452,7 @@ int32_t pam_arm7_init_options(PamArm7 *out, const float pose_rad[PAM_ARM7_JOINTS
  * the seed 000 gains scaled to each joint at pose_rad (its inertia and its
  * muscle pair's torque per bar there), times 0.5, with seed 000's PI
  * pressure loops and no observer: pam_arm7_init_options with
- * {ts_s, feedforward, PAM_PRESSURE_PI, 0}. The previous contents of *out
+ * {ts_s, feedforward, PAM_PRESSURE_PI, 0, PAM_SAFE_HOLD_PRESSURE}. The previous contents of *out
  * do not matter.
  * Returns PAM_OK; PAM_ERR_BAD_POINTER (out or pose_rad NULL/misaligned);
  * PAM_ERR_INVALID_TS; PAM_ERR_INVALID_ARG for an unknown feed-forward flag
@@ -406,7 +467,8 @@ int32_t pam_arm7_init(PamArm7 *out, const float pose_rad[PAM_ARM7_JOINTS], int32
  * One tick: targets and readings in, the command out.
  * Returns PAM_OK; or PAM_FAULT_* (> 0) while the loop holds its safe
  * command (every muscle joint's valves at 5 V with references at the mean
- * pressure, 3 bar; every motor at 0 N*m), latched by a NaN/infinite target,
+ * pressure, 3 bar, or with PAM_SAFE_VENT at 0 V with references 0; every
+ * motor at 0 N*m), latched by a NaN/infinite target,
  * reading or command, or a reading beyond any sensor's range, of any joint,
  * until pam_arm7_reset; or a negative code, in which case nothing is
  * written and the loop does not advance.
@@ -537,6 +599,295 @@ int32_t pam_arm7_plant_read(const PamArm7Plant *plant, const float state[PAM_ARM
 /* sizeof / _Alignof PamArm7Plant as the library sees them. */
 size_t pam_arm7_plant_size(void);
 size_t pam_arm7_plant_align(void);
+
+/* ------------------------------------------------------------------ */
+/* The RST pole-placement controller (seeds 001, 002): R u = H r - G y, */
+/* R = (1 - z^-1) F with the integrator (Caldwell et al., Fig. 5,       */
+/* eq. 12-15), F monic. Polynomials in z^-1, coefficient k at index k.  */
+
+#define PAM_RST_SIZE 1024
+#define PAM_RST_ALIGN 8
+/* Coefficients a polynomial holds (degree 11 at most). */
+#define PAM_RST_CAPACITY 12
+
+/* PamRstOptions.order, PamAdaptiveOptions.order: the pole-placement design. */
+#define PAM_DESIGN_MINIMUM 0 /* the minimum-order F0, G0 (seed 002 eq. 18-19) */
+#define PAM_DESIGN_HIGH 1    /* F0 + B P, G0 - A_R P, P of degree np minimising
+                              * the sum of squares of G (eq. 20-23) */
+
+/* Storage for one RST controller; opaque. Zero-filled storage reports
+ * PAM_ERR_NOT_INITIALIZED until an init succeeds. */
+typedef struct PamRst {
+    PAM_ALIGNAS(PAM_RST_ALIGN) unsigned char opaque[PAM_RST_SIZE];
+} PamRst;
+
+/* How pam_rst_init_law / pam_rst_init_design build it. 32 bytes. */
+typedef struct PamRstOptions {
+    float ts_s;         /* sample time (s), finite and > 0 */
+    float u_min, u_max; /* command limits, not NaN, u_min < u_max; +/-INFINITY: none */
+    float safe_command; /* the command while a fault is latched, within the limits */
+    int32_t integrator; /* 1: R = (1 - z^-1) F (a design solves for A_R = (1 - z^-1) A); 0: R = F */
+    int32_t order;      /* design only: PAM_DESIGN_* */
+    int32_t np;         /* design only, PAM_DESIGN_HIGH: degree of P, 0..PAM_RST_CAPACITY - 1 */
+    float demand_filter_hz; /* design only: Richardson et al.'s demand filter
+                             * 1 / (1 - h z^-1), h = exp(-2 pi f_c ts), cut-off
+                             * below 1 / (2 ts_s); 0: none */
+} PamRstOptions;
+
+/* An RST law's polynomials: f_len (degree + 1) coefficients of f are used,
+ * the rest 0; likewise g, h, r. 208 bytes. */
+typedef struct PamRstLaw {
+    float f[PAM_RST_CAPACITY]; /* F, monic */
+    float g[PAM_RST_CAPACITY]; /* G, the feedback polynomial */
+    float h[PAM_RST_CAPACITY]; /* H, the demand polynomial (1 coefficient without filter) */
+    float r[PAM_RST_CAPACITY]; /* R = (1 - z^-1) F with the integrator, F without */
+    int32_t f_len, g_len, h_len, r_len;
+} PamRstLaw;
+
+/* Seed 002's controller options into *out: ts_s 0.025, limits 0..1 (the
+ * duty cycle), safe_command 0, integrator 1, PAM_DESIGN_HIGH with np 2, no
+ * demand filter. PAM_OK or PAM_ERR_BAD_POINTER (nothing written). */
+int32_t pam_rst_options_default(PamRstOptions *out);
+
+/*
+ * The controller of the given F, G, H (1..PAM_RST_CAPACITY coefficients
+ * each, F(0) != 0; all three are divided by F(0)) with the options' sample
+ * time, limits, safe command and integrator (RstLaw::new); the design
+ * fields are not read. The previous contents of *out do not matter.
+ * Returns PAM_OK; PAM_ERR_BAD_POINTER (a NULL/misaligned pointer);
+ * PAM_ERR_INVALID_TS; PAM_ERR_INVALID_ARG (a length of 0 or above the
+ * capacity, a NaN/infinite coefficient, an integrator flag other than 0/1,
+ * NaN or unordered limits, a safe command outside them); PAM_ERR_CONFIG
+ * (F(0) = 0; R too long for the capacity). On failure *out is marked not
+ * initialised.
+ */
+int32_t pam_rst_init_law(PamRst *out, const float *f, size_t f_len, const float *g,
+                         size_t g_len, const float *h, size_t h_len,
+                         const PamRstOptions *options);
+
+/*
+ * Pole placement for the plant A y = B u (B with its delay as leading
+ * zeros) and the closed-loop polynomial T (1..PAM_RST_CAPACITY coefficients
+ * each): solves A_R F + B G = T (eq. 17) and sets H for unit static gain,
+ * H = G(1) with the integrator (eq. 15), T(1) / B(1) without
+ * (RstLaw::from_design); with a demand filter H_o, A_R F + B G = T H_o and
+ * H = k H_o (RstLaw::with_demand_filter): the reference response stays
+ * B k / T, the measurement noise is low-passed. If deg T is below
+ * deg A_R + deg F, the remaining closed-loop poles sit at z = 0.
+ * Returns as pam_rst_init_law; PAM_ERR_INVALID_ARG also for an unknown
+ * order, np out of range, a cut-off NaN/infinite/< 0; PAM_ERR_CONFIG when
+ * pam-core refuses the design: A_R and B not coprime (a common root, to
+ * working precision), B(1) = 0 without the integrator, a system beyond the
+ * solver's 16 unknowns or the capacity, a cut-off at or above Nyquist.
+ */
+int32_t pam_rst_init_design(PamRst *out, const float *a, size_t a_len, const float *b,
+                            size_t b_len, const float *t, size_t t_len,
+                            const PamRstOptions *options);
+
+/*
+ * One sample: reference r and measurement y (the plant's output unit) in,
+ * the limited command out. The controller keeps the applied (limited)
+ * command in its memory: no wind-up at the limits.
+ * Returns PAM_OK; PAM_FAULT_NONFINITE_MEASUREMENT / _SETPOINT (> 0) for a
+ * NaN/infinite y / r, latched until pam_rst_reset, while *command is the
+ * safe command; or a negative code (nothing written, nothing advanced). A
+ * finite sample whose command would overflow keeps the last command.
+ */
+int32_t pam_rst_step(PamRst *c, float r, float y, float *command);
+
+/* Bumpless start at the command u (limited): with the integrator and r = y
+ * the next command is u. PAM_ERR_INVALID_ARG for NaN/infinite u. A latched
+ * fault stays. */
+int32_t pam_rst_preset(PamRst *c, float u);
+
+/* Clears the histories (at rest at u = 0) and any latched fault. */
+int32_t pam_rst_reset(PamRst *c);
+
+/* The latched fault: PAM_OK, a PAM_FAULT_* code, or a negative error code. */
+int32_t pam_rst_fault(const PamRst *c);
+
+/* The law into *out; PAM_OK or a negative code (nothing written). */
+int32_t pam_rst_law(const PamRst *c, PamRstLaw *out);
+
+/* sizeof / _Alignof PamRst as the library sees them. */
+size_t pam_rst_size(void);
+size_t pam_rst_align(void);
+
+/* ------------------------------------------------------------------ */
+/* On-line ARX identification: A(q^-1) y = B(q^-1) u + d (seed 002     */
+/* eq. 11), theta = [a1..a_na, b0..b_{nb-1}, d], by recursive least     */
+/* squares in Bierman's UD form (no sqrt, no heap).                     */
+
+#define PAM_RLS_SIZE 2048
+#define PAM_RLS_ALIGN 8
+/* na + nb + offset at most; max(na, delay + nb - 1) at most. */
+#define PAM_RLS_MAX_PARAMS 12
+#define PAM_RLS_MAX_HISTORY 16
+
+/* PamRlsReport.outcome, PamAdaptiveReport.rls_outcome. */
+#define PAM_RLS_FILLING 0  /* the regressor is filling; nothing moved */
+#define PAM_RLS_UPDATED 1  /* the estimate was updated */
+#define PAM_RLS_FROZEN 2   /* a zero regressor; nothing changed */
+#define PAM_RLS_REJECTED 3 /* non-finite, or an update that would not stay
+                            * finite and positive definite; nothing changed */
+
+typedef struct PamRls {
+    PAM_ALIGNAS(PAM_RLS_ALIGN) unsigned char opaque[PAM_RLS_SIZE];
+} PamRls;
+
+/* The ARX structure and the estimator. 24 bytes. */
+typedef struct PamRlsOptions {
+    int32_t na;       /* output lags, >= 0 */
+    int32_t nb;       /* input coefficients, >= 1 */
+    int32_t delay;    /* samples from u to b0's term, >= 0 */
+    int32_t offset;   /* 1: estimate d; 0: no offset */
+    float forgetting; /* constant 0 < lambda <= 1, or 0: seed 002's variable
+                       * factor (0.95 after an a-priori error above 0.01, else
+                       * 0.99999, smoothed by 0.95) */
+    float p0;         /* initial covariance P(0) = p0 I, finite, > 0 */
+} PamRlsOptions;
+
+/* What the last update did. 20 bytes. */
+typedef struct PamRlsReport {
+    int32_t outcome;  /* PAM_RLS_* */
+    int32_t n_params; /* na + nb + offset */
+    float error;      /* a-priori prediction error y - phi^T theta; NaN if none */
+    float lambda;     /* forgetting factor of the last update */
+    float trace;      /* trace P */
+} PamRlsReport;
+
+/* Seed 002's options into *out: na = nb = 3, delay 3, offset 1, forgetting
+ * 0 (variable), p0 1e6. PAM_OK or PAM_ERR_BAD_POINTER. */
+int32_t pam_rls_options_default(PamRlsOptions *out);
+
+/*
+ * The estimator of *options starting at theta0 (theta0_len = na + nb +
+ * offset entries) into *out; the previous contents do not matter.
+ * Returns PAM_OK; PAM_ERR_BAD_POINTER (out, options or theta0
+ * NULL/misaligned); PAM_ERR_INVALID_ARG (a negative order, nb = 0, an
+ * offset flag other than 0/1, too many parameters or too long a history,
+ * theta0_len not na + nb + offset, a NaN/infinite theta0 entry, p0 or
+ * forgetting out of range). On failure *out is marked not initialised.
+ */
+int32_t pam_rls_init(PamRls *out, const PamRlsOptions *options, const float *theta0,
+                     size_t theta0_len);
+
+/*
+ * One sample: the output y(k) and the input u(k) computed from it (u(k)
+ * enters the regressor delay samples later). PAM_OK for a finite sample
+ * (pam_rls_report says what happened); PAM_FAULT_NONFINITE_MEASUREMENT for
+ * a NaN/infinite u or y: the estimate stays, the history restarts (not
+ * latched); a negative code for a bad handle (nothing changed).
+ */
+int32_t pam_rls_update(PamRls *r, float u, float y);
+
+/* Back to theta0 and P(0), the history emptied. */
+int32_t pam_rls_reset(PamRls *r);
+
+/* The estimate into theta[0 .. na + nb + offset - 1]; len is the room there
+ * (PAM_ERR_INVALID_ARG if too small; nothing written on failure). */
+int32_t pam_rls_theta(const PamRls *r, float *theta, size_t len);
+
+/* What the last update did into *out. */
+int32_t pam_rls_report(const PamRls *r, PamRlsReport *out);
+
+size_t pam_rls_size(void);
+size_t pam_rls_align(void);
+
+/* ------------------------------------------------------------------ */
+/* Seed 002's adaptive pole-placement loop: per 25 ms sample the RST    */
+/* law with the integrator, an RLS update of the ARX model (eq. 11, na  */
+/* = nb = 3, delay 3) and the redesign (1 - z^-1) A F + B G = Td (eq.    */
+/* 16-17) behind pam-core's safeguards; Table 3's model to start.       */
+
+#define PAM_ADAPTIVE_SIZE 4096
+#define PAM_ADAPTIVE_ALIGN 8
+/* The model [a1, a2, a3, b0, b1, b2, d]. */
+#define PAM_ADAPTIVE_PARAMS 7
+
+/* PamAdaptiveOptions.regressors: what the estimator is fed. */
+#define PAM_REGRESSORS_HIGH_PASS 0 /* y, u through (1 - z^-1) / (1 - 0.9 z^-1);
+                                    * pam-core's default */
+#define PAM_REGRESSORS_LEVELS 1    /* y, u themselves: seed 002 as printed */
+
+/* PamAdaptiveReport.redesign: what the last sample's redesign did. */
+#define PAM_REDESIGN_DONE 0                 /* a new law */
+#define PAM_REDESIGN_PROJECTED 1            /* a new law, B(1) projected into bounds */
+#define PAM_REDESIGN_KEPT_NO_UPDATE 2       /* the estimate did not move */
+#define PAM_REDESIGN_KEPT_POOR_EXCITATION 3 /* estimator frozen */
+#define PAM_REDESIGN_KEPT_BAD_INPUT 4       /* (never here: a bad input latches a fault) */
+#define PAM_REDESIGN_KEPT_GAIN_SIGN 5       /* refused: B(1) zero or wrong sign */
+#define PAM_REDESIGN_KEPT_POLE_MODULUS 6    /* refused: a root of A too large */
+#define PAM_REDESIGN_KEPT_DESIGN 7          /* refused: the design failed */
+#define PAM_REDESIGN_KEPT_ILL_CONDITIONED 8 /* refused: an ill-conditioned law */
+
+typedef struct PamAdaptive {
+    PAM_ALIGNAS(PAM_ADAPTIVE_ALIGN) unsigned char opaque[PAM_ADAPTIVE_SIZE];
+} PamAdaptive;
+
+/* How pam_adaptive_init builds the loop. 16 bytes. */
+typedef struct PamAdaptiveOptions {
+    int32_t order;      /* PAM_DESIGN_*; seed 002's is PAM_DESIGN_HIGH */
+    int32_t np;         /* with PAM_DESIGN_HIGH: 0..2 fit the capacity */
+    int32_t regressors; /* PAM_REGRESSORS_* */
+    float safe_command; /* the duty cycle while a fault is latched, 0..1 */
+} PamAdaptiveOptions;
+
+/* What the last sample did, and counts since init or reset (saturating).
+ * 36 bytes. */
+typedef struct PamAdaptiveReport {
+    uint32_t steps, redesigns, projections, frozen, refused;
+    int32_t redesign;    /* PAM_REDESIGN_* */
+    int32_t rls_outcome; /* PAM_RLS_* (FILLING when the estimator did not run) */
+    float excitation;    /* RMS input increment the excitation check saw */
+    float lambda;        /* the RLS forgetting factor now */
+} PamAdaptiveReport;
+
+/* AdaptiveConfig::seed002()'s options into *out: PAM_DESIGN_HIGH, np 2,
+ * PAM_REGRESSORS_HIGH_PASS, safe_command 0. PAM_OK or PAM_ERR_BAD_POINTER. */
+int32_t pam_adaptive_options_default(PamAdaptiveOptions *out);
+
+/*
+ * Seed 002's loop (25 ms; the position sensor's volts in, the duty cycle
+ * 0..1 out) with the options' design, regressors and safe command, into
+ * *out. Returns PAM_OK; PAM_ERR_BAD_POINTER; PAM_ERR_INVALID_ARG (an unknown
+ * flag, np out of range, a safe command NaN or outside 0..1);
+ * PAM_ERR_CONFIG (pam-core refuses: e.g. np above 2 outgrows the capacity).
+ * On failure *out is marked not initialised.
+ */
+int32_t pam_adaptive_init(PamAdaptive *out, const PamAdaptiveOptions *options);
+
+/*
+ * One sample, seed 002's steps 1-4: r and y (V) in, the duty cycle out; the
+ * model update and the redesign (the new law acts from the next sample)
+ * run inside. PAM_OK; PAM_FAULT_NONFINITE_MEASUREMENT / _SETPOINT (> 0) for
+ * a NaN/infinite y / r, latched until pam_adaptive_reset, while *command is
+ * the safe command and the estimate and law stay; or a negative code
+ * (nothing written, nothing advanced).
+ */
+int32_t pam_adaptive_step(PamAdaptive *a, float r, float y, float *command);
+
+/* Bumpless start at the duty u (limited): with r = y the next command is u. */
+int32_t pam_adaptive_preset(PamAdaptive *a, float u);
+
+/* Back to Table 3's model and law, at rest at duty 0, counts and fault cleared. */
+int32_t pam_adaptive_reset(PamAdaptive *a);
+
+/* The latched fault: PAM_OK, a PAM_FAULT_* code, or a negative error code. */
+int32_t pam_adaptive_fault(const PamAdaptive *a);
+
+/* What the last sample did into *out. */
+int32_t pam_adaptive_report(const PamAdaptive *a, PamAdaptiveReport *out);
+
+/* The current RLS estimate [a1, a2, a3, b0, b1, b2, d] (with the high-pass
+ * regressors d belongs to the filtered equation: about 0). */
+int32_t pam_adaptive_model(const PamAdaptive *a, float theta[PAM_ADAPTIVE_PARAMS]);
+
+/* The law in use into *out (Table 3's after init and reset). */
+int32_t pam_adaptive_law(const PamAdaptive *a, PamRstLaw *out);
+
+size_t pam_adaptive_size(void);
+size_t pam_adaptive_align(void);
 
 #ifdef __cplusplus
 }

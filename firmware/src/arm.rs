@@ -20,8 +20,9 @@
 use core::mem::{align_of, size_of};
 
 use nalgebra::{SVector, Vector3};
+use pam_core::control::cascade::CascadeConfig;
 use pam_core::control::joint::{
-    FeedForward, JointSpaceConfig, JointSpaceLoop, ScalingReference, ToolPoint,
+    FeedForward, JointLoopConfig, JointSpaceConfig, JointSpaceLoop, ScalingReference, ToolPoint,
 };
 use pam_core::control::pressure::FlatnessConfig;
 use pam_core::pipeline::{
@@ -35,8 +36,8 @@ use pam_core::sim::setpoint::JointTarget;
 use pam_core::Real;
 
 use crate::{
-    checked, checked_mut, fault_code, invalidate, usable, Handle, PAM_ERR_BAD_POINTER,
-    PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
+    checked, checked_mut, fault_code, invalidate, safe_state, safe_state_flag, usable, Handle,
+    PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
 };
 
 /// Joints of the arm (`PAM_ARM7_JOINTS`).
@@ -88,8 +89,8 @@ const _: () = assert!(size_of::<PamArm7Command>() == 5 * PAM_ARM7_JOINTS * 4);
 const _: () = assert!(align_of::<PamArm7Target>() == 4);
 const _: () = assert!(align_of::<PamArm7Reading>() == 4);
 const _: () = assert!(align_of::<PamArm7Command>() == 4);
-// The options: four 4-byte fields, no padding.
-const _: () = assert!(size_of::<PamArm7Options>() == 16);
+// The options: five 4-byte fields, no padding.
+const _: () = assert!(size_of::<PamArm7Options>() == 20);
 const _: () = assert!(align_of::<PamArm7Options>() == 4);
 
 /// Storage for one arm loop, allocated by the caller; opaque to C.
@@ -201,6 +202,12 @@ pub struct PamArm7Options {
     /// finite and not negative; 0 builds the loop without observer (no
     /// disturbance torques, no tool force).
     pub observer_gain_per_s: f32,
+    /// What the muscle joints command while a fault is latched:
+    /// `PAM_SAFE_HOLD_CLOSED` (valves at 5 V), `PAM_SAFE_VENT` (0 V,
+    /// references 0) or `PAM_SAFE_HOLD_PRESSURE`, which the arm's gate does
+    /// not implement yet and holds closed (docs/safety.md); the motors
+    /// always go to 0 N m.
+    pub safe_state: i32,
 }
 
 impl PamArm7Options {
@@ -212,6 +219,7 @@ impl PamArm7Options {
             feedforward: PAM_FEEDFORWARD_FULL,
             pressure: PAM_PRESSURE_FLATNESS,
             observer_gain_per_s: SEED003_OBSERVER_GAIN as f32,
+            safe_state: default_safe_state(),
         }
     }
 
@@ -223,8 +231,15 @@ impl PamArm7Options {
             feedforward,
             pressure: PAM_PRESSURE_PI,
             observer_gain_per_s: 0.0,
+            safe_state: default_safe_state(),
         }
     }
+}
+
+/// pam-core's: the seed 000 cascade's, which `JointSpaceConfig::scaled`
+/// gives every muscle joint (hold pressure; closed on the arm).
+fn default_safe_state() -> i32 {
+    safe_state_flag(CascadeConfig::<f32>::seed000().safe_state)
 }
 
 impl From<&PamArm7Target> for JointTarget<f32, PAM_ARM7_JOINTS> {
@@ -331,6 +346,7 @@ fn build(pose: &[f32; PAM_ARM7_JOINTS], options: &PamArm7Options) -> Result<Arm7
         return Err(PAM_ERR_INVALID_TS);
     }
     let ff = feedforward(options.feedforward).ok_or(PAM_ERR_INVALID_ARG)?;
+    let hold = safe_state(options.safe_state).ok_or(PAM_ERR_INVALID_ARG)?;
     let flat = flatness(options.pressure, ts).ok_or(PAM_ERR_INVALID_ARG)?;
     let k_o = options.observer_gain_per_s;
     // NaN fails the comparison.
@@ -359,18 +375,24 @@ fn build(pose: &[f32; PAM_ARM7_JOINTS], options: &PamArm7Options) -> Result<Arm7
         point: Vector3::from(SEED003_TOOL).map(f32::lit),
     };
     let config = || -> Result<Arm7Loop, pam_core::Error> {
-        JointSpaceConfig::scaled(
+        let mut scaled = JointSpaceConfig::scaled(
             &arm,
             &SVector::from(*pose),
             ts,
             &ScalingReference::seed000()?,
             f32::lit(SEED003_GAIN_FACTOR),
-        )?
-        .with_feedforward(ff)
-        .with_flatness(flat)
-        .with_observer(observer)
-        .with_tool(Some(tool))
-        .build()
+        )?;
+        for joint in scaled.joints.iter_mut() {
+            if let JointLoopConfig::Muscle { pressure, .. } = joint {
+                pressure.safe_state = hold;
+            }
+        }
+        scaled
+            .with_feedforward(ff)
+            .with_flatness(flat)
+            .with_observer(observer)
+            .with_tool(Some(tool))
+            .build()
     };
     config().map_err(|_| PAM_ERR_CONFIG)
 }
@@ -422,8 +444,8 @@ unsafe fn init(
 /// `feedforward` ([`PAM_FEEDFORWARD_NONE`], [`PAM_FEEDFORWARD_GRAVITY`] or
 /// [`PAM_FEEDFORWARD_FULL`]), seed 000's PI pressure loops and no observer,
 /// at sample time `ts_s` (s; seed 003 runs at 0.0005), into `*out`:
-/// [`pam_arm7_init_options`] with `{ts_s, feedforward, PAM_PRESSURE_PI,
-/// 0}`.
+/// [`pam_arm7_init_options`] with `{ts_s, feedforward, PAM_PRESSURE_PI, 0,
+/// PAM_SAFE_HOLD_PRESSURE}` (pam-core's safe state, which holds closed here).
 ///
 /// Returns [`PAM_OK`]; [`PAM_ERR_BAD_POINTER`] for a null or misaligned
 /// `out` or `pose_rad`; [`PAM_ERR_INVALID_TS`] unless `ts_s` is finite and

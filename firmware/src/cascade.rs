@@ -5,12 +5,12 @@
 use core::mem::{align_of, size_of};
 
 use pam_core::control::cascade::{CascadeConfig, CascadePositionLoop};
-use pam_core::pipeline::SafeState;
 use pam_core::pipeline::{Loop, Measurements};
 
 use crate::{
-    checked, checked_mut, fault_code, invalidate, tick_into, usable, Handle, PAM_ERR_BAD_POINTER,
-    PAM_ERR_CONFIG, PAM_ERR_INVALID_TS, PAM_OK,
+    checked, checked_mut, fault_code, invalidate, safe_state, safe_state_flag, tick_into, usable,
+    Handle, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
+    PAM_SAFE_HOLD_CLOSED,
 };
 
 /// `sizeof(PamCascade)` as the C header spells it (`PAM_CASCADE_SIZE`).
@@ -33,6 +33,7 @@ const _: () = assert!(size_of::<Cascade>() <= STORAGE_BYTES);
 const _: () = assert!(align_of::<Cascade>() <= PAM_CASCADE_ALIGN);
 const _: () = assert!(size_of::<PamCascade>() == PAM_CASCADE_SIZE);
 const _: () = assert!(align_of::<PamCascade>() == PAM_CASCADE_ALIGN);
+const _: () = assert!(size_of::<PamCascadeOptions>() == 8);
 
 /// Storage for one cascade position loop, allocated by the caller.
 ///
@@ -81,8 +82,73 @@ impl PamCascade {
     }
 }
 
+/// How [`pam_cascade_init_options`] builds the loop;
+/// [`pam_cascade_options_default`] fills in `CascadeConfig::seed000()`'s.
+#[repr(C)]
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct PamCascadeOptions {
+    /// Sample time (s), finite and positive; seed 000's is 0.002.
+    pub ts_s: f32,
+    /// What the loop commands while a fault is latched: `PAM_SAFE_*`.
+    pub safe_state: i32,
+}
+
+impl PamCascadeOptions {
+    /// `CascadeConfig::seed000()`: 2 ms, its safe state (hold pressure).
+    fn seed000() -> Self {
+        let c = CascadeConfig::<f32>::seed000();
+        PamCascadeOptions {
+            ts_s: c.ts,
+            safe_state: safe_state_flag(c.safe_state),
+        }
+    }
+}
+
+/// Builds the loop of `options` into `*out`, or marks it not initialised.
+///
+/// # Safety
+/// `out` must be usable and point to writable memory of
+/// `PAM_CASCADE_SIZE` bytes that nothing else accesses during the call.
+unsafe fn init(out: *mut PamCascade, options: Result<PamCascadeOptions, i32>) -> i32 {
+    let built = options.and_then(|o| {
+        if !(o.ts_s.is_finite() && o.ts_s > 0.0) {
+            return Err(PAM_ERR_INVALID_TS);
+        }
+        let mut config = CascadeConfig::<f32>::seed000();
+        config.ts = o.ts_s;
+        config.safe_state = safe_state(o.safe_state).ok_or(PAM_ERR_INVALID_ARG)?;
+        let p0 = config.mean_pressure_bar * 1.0e5;
+        config.build().map(|c| (c, p0)).map_err(|_| PAM_ERR_CONFIG)
+    });
+    match built {
+        Ok((cascade, p0)) => {
+            // SAFETY: `out` is usable and, by the contract, points to
+            // writable memory of the right size. `write` neither reads nor
+            // drops the old (possibly uninitialised) contents. Magic and
+            // loop are stored in one write.
+            unsafe {
+                out.write(PamCascade {
+                    magic: MAGIC_INIT,
+                    last_ref_up: p0,
+                    last_ref_down: p0,
+                    _reserved: 0,
+                    storage: Storage { cascade },
+                });
+            }
+            PAM_OK
+        }
+        Err(code) => {
+            // SAFETY: as above.
+            unsafe { invalidate(out) };
+            code
+        }
+    }
+}
+
 /// Builds the seed 000 cascade position loop (`CascadeConfig::seed000()`)
-/// with sample time `ts_s` (s) into `*out`.
+/// with sample time `ts_s` (s) into `*out`, holding closed while faulted:
+/// [`pam_cascade_init_options`] with `{ts_s, PAM_SAFE_HOLD_CLOSED}` (the
+/// hold this function has always documented).
 ///
 /// Returns [`PAM_OK`], [`PAM_ERR_BAD_POINTER`] for a null or misaligned
 /// `out`, [`PAM_ERR_INVALID_TS`] unless `ts_s` is finite and positive, or
@@ -98,38 +164,59 @@ pub unsafe extern "C" fn pam_cascade_init(out: *mut PamCascade, ts_s: f32) -> i3
     if !usable(out) {
         return PAM_ERR_BAD_POINTER;
     }
-    let code = if !(ts_s.is_finite() && ts_s > 0.0) {
-        PAM_ERR_INVALID_TS
-    } else {
-        let mut config = CascadeConfig::<f32>::seed000();
-        config.ts = ts_s;
-        // The C ABI offers no safe-state choice yet: it keeps the closed
-        // hold its header documents (docs/safety.md).
-        config.safe_state = SafeState::HoldClosed;
-        let p0 = config.mean_pressure_bar * 1.0e5;
-        match config.build() {
-            Ok(cascade) => {
-                // SAFETY: `out` is non-null and aligned, and by the contract
-                // points to writable memory of the right size. `write`
-                // neither reads nor drops the old (possibly uninitialised)
-                // contents. Magic and loop are stored in one write.
-                unsafe {
-                    out.write(PamCascade {
-                        magic: MAGIC_INIT,
-                        last_ref_up: p0,
-                        last_ref_down: p0,
-                        _reserved: 0,
-                        storage: Storage { cascade },
-                    });
-                }
-                return PAM_OK;
-            }
-            Err(_) => PAM_ERR_CONFIG,
-        }
+    let options = PamCascadeOptions {
+        ts_s,
+        safe_state: PAM_SAFE_HOLD_CLOSED,
     };
-    // SAFETY: as above.
-    unsafe { invalidate(out) };
-    code
+    // SAFETY: `out` is usable; the rest is forwarded from the contract.
+    unsafe { init(out, Ok(options)) }
+}
+
+/// Builds the seed 000 cascade position loop as `*options` says: its
+/// sample time and its safe state, what the loop commands while a fault
+/// is latched ([`PAM_SAFE_HOLD_CLOSED`], [`PAM_SAFE_VENT`](crate::PAM_SAFE_VENT) or
+/// [`PAM_SAFE_HOLD_PRESSURE`](crate::PAM_SAFE_HOLD_PRESSURE), docs/safety.md).
+///
+/// Returns as [`pam_cascade_init`]; [`PAM_ERR_BAD_POINTER`] also for a
+/// null or misaligned `options`, [`PAM_ERR_INVALID_ARG`] for an unknown
+/// safe state.
+///
+/// # Safety
+/// `out` as for [`pam_cascade_init`]; `options` must be null or point to a
+/// readable `PamCascadeOptions`.
+#[no_mangle]
+pub unsafe extern "C" fn pam_cascade_init_options(
+    out: *mut PamCascade,
+    options: *const PamCascadeOptions,
+) -> i32 {
+    if !usable(out) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    let options = if usable(options) {
+        // SAFETY: non-null, aligned, readable by the contract; a copy.
+        Ok(unsafe { options.read() })
+    } else {
+        Err(PAM_ERR_BAD_POINTER)
+    };
+    // SAFETY: `out` is usable; the rest is forwarded from the contract.
+    unsafe { init(out, options) }
+}
+
+/// `CascadeConfig::seed000()`'s options into `*out`: `ts_s` 0.002,
+/// [`PAM_SAFE_HOLD_PRESSURE`](crate::PAM_SAFE_HOLD_PRESSURE) (pam-core's
+/// default safe state). Returns
+/// [`PAM_OK`] or [`PAM_ERR_BAD_POINTER`], with nothing written.
+///
+/// # Safety
+/// `out` must be null or point to a writable `PamCascadeOptions`.
+#[no_mangle]
+pub unsafe extern "C" fn pam_cascade_options_default(out: *mut PamCascadeOptions) -> i32 {
+    if !usable(out) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    // SAFETY: non-null, aligned, writable by the contract; a raw write.
+    unsafe { out.write(PamCascadeOptions::seed000()) };
+    PAM_OK
 }
 
 /// One tick of the loop: set-point and joint angle (rad), gauge pressures
@@ -137,8 +224,8 @@ pub unsafe extern "C" fn pam_cascade_init(out: *mut PamCascade, ts_s: f32) -> i3
 /// 5 = closed) out through `valve_up_v` and `valve_down_v`.
 ///
 /// Returns [`PAM_OK`]; or a positive `PAM_FAULT_*` code when the loop is
-/// holding its safe command (both valves at 5 V), latched by a NaN or
-/// infinite input or command until [`pam_cascade_reset`]; or a negative
+/// holding its safe state (both valves at 5 V with [`pam_cascade_init`]),
+/// latched by a NaN or infinite input or command until [`pam_cascade_reset`]; or a negative
 /// code, with nothing written and the loop not advanced, for a bad pointer
 /// or an uninitialised `c`.
 ///

@@ -21,8 +21,9 @@ use pam_core::plant::rig::PulleyGeometry;
 use pam_core::sim::setpoint::Setpoint;
 
 use crate::{
-    checked, checked_mut, fault_code, invalidate, tick_into, usable, Handle, PAM_ERR_BAD_POINTER,
-    PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
+    checked, checked_mut, fault_code, invalidate, safe_state, safe_state_flag, tick_into, usable,
+    Handle, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
+    PAM_SAFE_HOLD_CLOSED,
 };
 
 /// `sizeof(PamHybrid)` as the C header spells it (`PAM_HYBRID_SIZE`).
@@ -53,6 +54,7 @@ const _: () = assert!(align_of::<Hybrid>() <= PAM_HYBRID_ALIGN);
 const _: () = assert!(size_of::<PamHybrid>() == PAM_HYBRID_SIZE);
 const _: () = assert!(align_of::<PamHybrid>() == PAM_HYBRID_ALIGN);
 const _: () = assert!(size_of::<PamHybridReport>() == 28);
+const _: () = assert!(size_of::<PamHybridOptions>() == 24);
 
 /// Storage for one hybrid loop, allocated by the caller; opaque to C.
 /// Zero-filled storage reads as not initialised.
@@ -118,27 +120,66 @@ pub struct PamHybridReport {
     pub mode: i32,
 }
 
+/// How [`pam_hybrid_init_options`] builds the loop;
+/// [`pam_hybrid_options_default`] fills in seed 000's.
+#[repr(C)]
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct PamHybridOptions {
+    /// Sample time (s), finite and positive, up to about 15.9 ms (the
+    /// estimator's differentiator); seed 000's is 0.002.
+    pub ts_s: f32,
+    /// The tip mass the estimator assumes (kg), finite and `>= 0`.
+    pub tip_mass_kg: f32,
+    /// The force set-point (N) from time zero, finite.
+    pub force_1_n: f32,
+    /// When `force_2_n` takes over (s, loop clock), `>= 0`; `INFINITY`
+    /// keeps `force_1_n`.
+    pub t_switch_s: f32,
+    /// The force set-point (N) from `t_switch_s`, finite.
+    pub force_2_n: f32,
+    /// What the loop commands while a fault is latched: `PAM_SAFE_*`.
+    pub safe_state: i32,
+}
+
+impl PamHybridOptions {
+    /// Seed 000: 2 ms, 3 kg at the tip (the seed 000 rig's presets), 30 N
+    /// then 50 N from 5 s, `CascadeConfig::seed000()`'s safe state (hold
+    /// pressure).
+    fn seed000() -> Self {
+        let (f1, t, f2) = SEED000_FORCE;
+        let c = pam_core::control::cascade::CascadeConfig::<f32>::seed000();
+        PamHybridOptions {
+            ts_s: c.ts,
+            tip_mass_kg: 3.0,
+            force_1_n: f1,
+            t_switch_s: t,
+            force_2_n: f2,
+            safe_state: safe_state_flag(c.safe_state),
+        }
+    }
+}
+
 /// The configured loop, or the code to return.
-fn build(ts: f32, tip_mass: f32, f1: f32, t_switch: f32, f2: f32) -> Result<Hybrid, i32> {
+fn build(o: &PamHybridOptions) -> Result<Hybrid, i32> {
+    let ts = o.ts_s;
     if !(ts.is_finite() && ts > 0.0) {
         return Err(PAM_ERR_INVALID_TS);
     }
+    let hold = safe_state(o.safe_state).ok_or(PAM_ERR_INVALID_ARG)?;
     let config = || -> Result<Hybrid, pam_core::Error> {
-        let model = RigModel::seed000(tip_mass)?;
+        let model = RigModel::seed000(o.tip_mass_kg)?;
         let mut c = HybridConfig::seed000(HybridEstimatorConfig::seed000(model))?;
-        // The C ABI offers no safe-state choice yet: it keeps the closed
-        // hold its header documents (docs/safety.md).
-        c.cascade.safe_state = pam_core::pipeline::SafeState::HoldClosed;
+        c.cascade.safe_state = hold;
         // One sample time everywhere (build() checks they agree).
         c.cascade.ts = ts;
         c.estimator.differentiator.ts = ts;
         c.force.ts = ts;
-        let first = Setpoint::new(f1, ts)?;
-        pam_core::error::finite("force_setpoint", f2)?;
-        c.force_setpoint = if t_switch == f32::INFINITY {
+        let first = Setpoint::new(o.force_1_n, ts)?;
+        pam_core::error::finite("force_setpoint", o.force_2_n)?;
+        c.force_setpoint = if o.t_switch_s == f32::INFINITY {
             first
         } else {
-            first.then_at(t_switch, f2)?
+            first.then_at(o.t_switch_s, o.force_2_n)?
         };
         c.build()
     };
@@ -186,7 +227,9 @@ fn mean_pressure_pa() -> f32 {
 
 /// Builds the seed 000 hybrid loop with sample time `ts_s` (s) and the
 /// estimator believing in `tip_mass_kg` (kg) at the tip, with seed 000's
-/// force set-point (30 N, 50 N from 5 s), into `*out`.
+/// force set-point (30 N, 50 N from 5 s), into `*out`, holding closed
+/// while faulted: [`pam_hybrid_init_options`] with
+/// `{ts_s, tip_mass_kg, 30, 5, 50, PAM_SAFE_HOLD_CLOSED}`.
 ///
 /// Returns [`PAM_OK`], [`PAM_ERR_BAD_POINTER`], [`PAM_ERR_INVALID_TS`]
 /// unless `ts_s` is finite and positive, or [`PAM_ERR_CONFIG`] (a negative
@@ -227,9 +270,62 @@ pub unsafe extern "C" fn pam_hybrid_init_force(
     if !usable(out) {
         return PAM_ERR_BAD_POINTER;
     }
-    let built = build(ts_s, tip_mass_kg, f1_n, t_switch_s, f2_n);
+    let options = PamHybridOptions {
+        ts_s,
+        tip_mass_kg,
+        force_1_n: f1_n,
+        t_switch_s,
+        force_2_n: f2_n,
+        safe_state: PAM_SAFE_HOLD_CLOSED,
+    };
+    // SAFETY: forwarded from this function's contract.
+    unsafe { build_into(out, build(&options), mean_pressure_pa()) }
+}
+
+/// Builds the seed 000 hybrid loop as `*options` says: the sample time,
+/// the tip mass, the two-step force set-point and the safe state, what the
+/// loop commands while a fault is latched (`PAM_SAFE_*`, docs/safety.md).
+///
+/// Returns as [`pam_hybrid_init_force`]; [`PAM_ERR_BAD_POINTER`] also for
+/// a null or misaligned `options`, [`PAM_ERR_INVALID_ARG`] for an unknown
+/// safe state.
+///
+/// # Safety
+/// `out` as for [`pam_hybrid_init`]; `options` must be null or point to a
+/// readable `PamHybridOptions`.
+#[no_mangle]
+pub unsafe extern "C" fn pam_hybrid_init_options(
+    out: *mut PamHybrid,
+    options: *const PamHybridOptions,
+) -> i32 {
+    if !usable(out) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    let built = if usable(options) {
+        // SAFETY: non-null, aligned, readable by the contract; a copy.
+        build(&unsafe { options.read() })
+    } else {
+        Err(PAM_ERR_BAD_POINTER)
+    };
     // SAFETY: forwarded from this function's contract.
     unsafe { build_into(out, built, mean_pressure_pa()) }
+}
+
+/// Seed 000's options into `*out`: `ts_s` 0.002, `tip_mass_kg` 3, 30 N,
+/// 50 N from 5 s, [`PAM_SAFE_HOLD_PRESSURE`](crate::PAM_SAFE_HOLD_PRESSURE)
+/// (pam-core's default safe state). Returns [`PAM_OK`] or
+/// [`PAM_ERR_BAD_POINTER`], with nothing written.
+///
+/// # Safety
+/// `out` must be null or point to a writable `PamHybridOptions`.
+#[no_mangle]
+pub unsafe extern "C" fn pam_hybrid_options_default(out: *mut PamHybridOptions) -> i32 {
+    if !usable(out) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    // SAFETY: non-null, aligned, writable by the contract; a raw write.
+    unsafe { out.write(PamHybridOptions::seed000()) };
+    PAM_OK
 }
 
 /// Bumpless start: the position PID outputs the pressure difference
@@ -292,7 +388,8 @@ pub unsafe extern "C" fn pam_hybrid_set_force(h: *mut PamHybrid, force_n: f32) -
 /// force itself (eq. 4-6); the load cell reading only has to be finite.
 ///
 /// Returns [`PAM_OK`]; or a positive `PAM_FAULT_*` code when the loop is
-/// holding its safe command (both valves at 5 V), latched by a NaN or
+/// holding its safe state (both valves at 5 V with the init functions but
+/// [`pam_hybrid_init_options`]), latched by a NaN or
 /// infinite input or command until [`pam_hybrid_reset`]; or a negative
 /// code, with nothing written and the loop not advanced, for a bad pointer
 /// or an uninitialised `h`.

@@ -42,14 +42,18 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 #![warn(missing_docs, clippy::undocumented_unsafe_blocks)]
 
-use pam_core::pipeline::{Actuation, Fault, Loop, Measurements, MusclePair};
+use pam_core::pipeline::{Actuation, Fault, Loop, Measurements, MusclePair, SafeState};
 
+pub mod adaptive;
 pub mod arm;
 pub mod arm_plant;
 pub mod cascade;
 pub mod hybrid;
 pub mod rig;
+pub mod rls;
+pub mod rst;
 
+pub use adaptive::{PAM_ADAPTIVE_ALIGN, PAM_ADAPTIVE_PARAMS, PAM_ADAPTIVE_SIZE};
 pub use arm::{
     PamArm7Options, PAM_ARM7_ALIGN, PAM_ARM7_JOINTS, PAM_ARM7_SIZE, PAM_FEEDFORWARD_FULL,
     PAM_FEEDFORWARD_GRAVITY, PAM_FEEDFORWARD_NONE, PAM_PRESSURE_FLATNESS, PAM_PRESSURE_PI,
@@ -57,9 +61,13 @@ pub use arm::{
 pub use arm_plant::{
     PAM_ARM7_MAX_SUBSTEPS, PAM_ARM7_PLANT_ALIGN, PAM_ARM7_PLANT_SIZE, PAM_ARM7_STATES,
 };
-pub use cascade::{PAM_CASCADE_ALIGN, PAM_CASCADE_SIZE};
-pub use hybrid::{PAM_HYBRID_ALIGN, PAM_HYBRID_SIZE, PAM_MODE_FORCE, PAM_MODE_POSITION};
+pub use cascade::{PamCascadeOptions, PAM_CASCADE_ALIGN, PAM_CASCADE_SIZE};
+pub use hybrid::{
+    PamHybridOptions, PAM_HYBRID_ALIGN, PAM_HYBRID_SIZE, PAM_MODE_FORCE, PAM_MODE_POSITION,
+};
 pub use rig::{PAM_RIG_ALIGN, PAM_RIG_MAX_SUBSTEPS, PAM_RIG_SIZE, PAM_RIG_STATES};
+pub use rls::{PAM_RLS_ALIGN, PAM_RLS_MAX_HISTORY, PAM_RLS_MAX_PARAMS, PAM_RLS_SIZE};
+pub use rst::{PAM_RST_ALIGN, PAM_RST_CAPACITY, PAM_RST_SIZE};
 
 /// Success.
 pub const PAM_OK: i32 = 0;
@@ -89,6 +97,36 @@ pub const PAM_FAULT_ANGLE_JUMP: i32 = 5;
 /// stayed within one encoder quantum (a frozen encoder).
 pub const PAM_FAULT_FROZEN_SENSOR: i32 = 6;
 
+/// `safe_state` of the options structs: both valves at their null, 5 V
+/// (`SafeState::HoldClosed`; the valves leak, so a loaded arm sags).
+pub const PAM_SAFE_HOLD_CLOSED: i32 = 0;
+/// `safe_state`: both valves to exhaust, 0 V (`SafeState::Vent`).
+pub const PAM_SAFE_VENT: i32 = 1;
+/// `safe_state`: the pressure loops keep tracking the last good references
+/// while the pressure readings are valid, else hold closed
+/// (`SafeState::HoldPressure`, pam-core's default).
+pub const PAM_SAFE_HOLD_PRESSURE: i32 = 2;
+
+/// The [`SafeState`] of a `PAM_SAFE_*` flag, `None` for an unknown one.
+fn safe_state(flag: i32) -> Option<SafeState> {
+    match flag {
+        PAM_SAFE_HOLD_CLOSED => Some(SafeState::HoldClosed),
+        PAM_SAFE_VENT => Some(SafeState::Vent),
+        PAM_SAFE_HOLD_PRESSURE => Some(SafeState::HoldPressure),
+        _ => None,
+    }
+}
+
+/// The `PAM_SAFE_*` flag of a [`SafeState`] (the options' defaults are
+/// pam-core's presets').
+fn safe_state_flag(state: SafeState) -> i32 {
+    match state {
+        SafeState::HoldClosed => PAM_SAFE_HOLD_CLOSED,
+        SafeState::Vent => PAM_SAFE_VENT,
+        SafeState::HoldPressure => PAM_SAFE_HOLD_PRESSURE,
+    }
+}
+
 /// The fault code of a latched [`Fault`], `PAM_OK` when there is none.
 fn fault_code(fault: Option<Fault>) -> i32 {
     match fault {
@@ -100,6 +138,38 @@ fn fault_code(fault: Option<Fault>) -> i32 {
         Some(Fault::AngleJump) => PAM_FAULT_ANGLE_JUMP,
         Some(Fault::FrozenSensor) => PAM_FAULT_FROZEN_SENSOR,
     }
+}
+
+/// The fault one sample of a scalar loop (the RST and the adaptive loop)
+/// latches, as the safety gate orders it: a NaN or infinite measurement
+/// first, then the reference.
+fn sample_fault(reference: f32, measurement: f32) -> Option<Fault> {
+    if !measurement.is_finite() {
+        Some(Fault::NonFiniteMeasurement)
+    } else if !reference.is_finite() {
+        Some(Fault::NonFiniteSetpoint)
+    } else {
+        None
+    }
+}
+
+/// The `len` floats at `p` (a C array), or the code to return: a null or
+/// misaligned `p` is [`PAM_ERR_BAD_POINTER`], a length of 0 or above `max`
+/// [`PAM_ERR_INVALID_ARG`].
+///
+/// # Safety
+/// `p`, if non-null and aligned, must point to `len` readable floats that
+/// nothing mutates while the slice lives.
+unsafe fn c_array<'a>(p: *const f32, len: usize, max: usize) -> Result<&'a [f32], i32> {
+    if !usable(p) {
+        return Err(PAM_ERR_BAD_POINTER);
+    }
+    if len == 0 || len > max {
+        return Err(PAM_ERR_INVALID_ARG);
+    }
+    // SAFETY: non-null and aligned (checked), `len` readable floats by the
+    // contract; `len <= max` keeps the size far below `isize::MAX`.
+    Ok(unsafe { core::slice::from_raw_parts(p, len) })
 }
 
 /// One tick of `control`: writes the valve commands (V) through
