@@ -1868,6 +1868,788 @@ static void check_arm_seed003_faults(void) {
     arm_bad_inputs(&b, &a, "seed 003 loop");
 }
 
+/* ------------------------------------------------------------------ */
+/* The safe states on the ABI (PAM_SAFE_*): what a faulted loop commands. */
+
+/* One cascade built with safe state `s`: a finite tick 1 deg below the
+ * set-point at 3 bar (references 2.79 / 3.21 bar, check_first_tick), then a
+ * NaN angle; the valves of the faulted tick into *up, *down. */
+static int32_t cascade_faulted(int32_t s, float p_up, float *up, float *down) {
+    PamCascade c;
+    PamCascadeOptions o = {TS, s};
+    if (pam_cascade_init_options(&c, &o) != PAM_OK ||
+        pam_cascade_step(&c, rad(31), rad(30), 3 * BAR, 3 * BAR, up, down) != PAM_OK) {
+        return -100;
+    }
+    int32_t rc = pam_cascade_step(&c, rad(31), NAN, p_up, 3 * BAR, up, down);
+    /* latched: a finite tick holds the same state */
+    float up2, down2;
+    int32_t again = pam_cascade_step(&c, rad(31), rad(30), p_up, 3 * BAR, &up2, &down2);
+    return again == rc ? rc : -101;
+}
+
+static void check_safe_states(void) {
+    PamCascadeOptions co;
+    memset(&co, 0x5a, sizeof co);
+    CHECK(sizeof(PamCascadeOptions) == 8 && pam_cascade_options_default(NULL) == PAM_ERR_BAD_POINTER &&
+              pam_cascade_options_default(&co) == PAM_OK && co.ts_s == TS &&
+              co.safe_state == PAM_SAFE_HOLD_PRESSURE,
+          "cascade_options_default: ts %g, safe state %d", (double)co.ts_s, co.safe_state);
+    PamCascade c;
+    const PamCascadeOptions bad_c[] = {{TS, 3}, {TS, -1}, {0.0f, PAM_SAFE_VENT}, {NAN, PAM_SAFE_VENT}};
+    const int32_t want_c[] = {PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS,
+                              PAM_ERR_INVALID_TS};
+    float up = -1.0f, down = -1.0f;
+    for (size_t i = 0; i < sizeof bad_c / sizeof bad_c[0]; i++) {
+        CHECK(pam_cascade_init(&c, TS) == PAM_OK && pam_cascade_init_options(&c, &bad_c[i]) == want_c[i] &&
+                  pam_cascade_step(&c, 0.0f, 0.0f, 3 * BAR, 3 * BAR, &up, &down) ==
+                      PAM_ERR_NOT_INITIALIZED,
+              "cascade_init_options(bad options %zu)", i);
+    }
+    CHECK(pam_cascade_init_options(NULL, &co) == PAM_ERR_BAD_POINTER &&
+              pam_cascade_init_options(&c, NULL) == PAM_ERR_BAD_POINTER &&
+              pam_cascade_fault(&c) == PAM_ERR_NOT_INITIALIZED,
+          "cascade_init_options(NULL)");
+    /* The default options build what pam_cascade_init builds, but for the
+     * hold: the same first tick. */
+    CHECK(pam_cascade_init_options(&c, &co) == PAM_OK &&
+              pam_cascade_step(&c, rad(31), rad(30), 3 * BAR, 3 * BAR, &up, &down) == PAM_OK &&
+              near(up, 4.16, 1e-3) && near(down, 5.84, 1e-3),
+          "default options' first tick %g, %g V", (double)up, (double)down);
+
+    int32_t rc = cascade_faulted(PAM_SAFE_HOLD_CLOSED, 3 * BAR, &up, &down);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && up == 5.0f && down == 5.0f,
+          "cascade, hold closed: %d, %g, %g V", rc, (double)up, (double)down);
+    rc = cascade_faulted(PAM_SAFE_VENT, 3 * BAR, &up, &down);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && up == 0.0f && down == 0.0f,
+          "cascade, vent: %d, %g, %g V", rc, (double)up, (double)down);
+    /* Hold pressure: the PIs keep tracking 2.79 / 3.21 bar on the measured
+     * 3 bar, so the upper valve exhausts (< 5 V) and the lower one fills
+     * (> 5 V), by about the first tick's 4 V/bar * 0.21 bar. */
+    rc = cascade_faulted(PAM_SAFE_HOLD_PRESSURE, 3 * BAR, &up, &down);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && near(up, 4.16, 0.05) && near(down, 5.84, 0.05),
+          "cascade, hold pressure: %d, %g, %g V (4.16, 5.84 expected)", rc, (double)up,
+          (double)down);
+    /* ... and holds closed once a pressure reading is bad. */
+    rc = cascade_faulted(PAM_SAFE_HOLD_PRESSURE, NAN, &up, &down);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && up == 5.0f && down == 5.0f,
+          "cascade, hold pressure with a NaN pressure: %d, %g, %g V", rc, (double)up,
+          (double)down);
+
+    /* The hybrid loop, in free motion (the same cascade). */
+    PamHybridOptions ho;
+    memset(&ho, 0x5a, sizeof ho);
+    CHECK(sizeof(PamHybridOptions) == 24 && pam_hybrid_options_default(&ho) == PAM_OK &&
+              ho.ts_s == TS && ho.tip_mass_kg == 3.0f && ho.force_1_n == 30.0f &&
+              ho.t_switch_s == 5.0f && ho.force_2_n == 50.0f &&
+              ho.safe_state == PAM_SAFE_HOLD_PRESSURE && pam_hybrid_options_default(NULL) == PAM_ERR_BAD_POINTER,
+          "hybrid_options_default: %g s, %g kg, %g N, %g s, %g N, %d", (double)ho.ts_s,
+          (double)ho.tip_mass_kg, (double)ho.force_1_n, (double)ho.t_switch_s,
+          (double)ho.force_2_n, ho.safe_state);
+    static PamHybrid h;
+    PamHybridOptions hb = ho;
+    hb.safe_state = 7;
+    CHECK(pam_hybrid_init(&h, TS, 3.0f) == PAM_OK && pam_hybrid_init_options(&h, &hb) == PAM_ERR_INVALID_ARG &&
+              pam_hybrid_fault(&h) == PAM_ERR_NOT_INITIALIZED &&
+              pam_hybrid_init_options(&h, NULL) == PAM_ERR_BAD_POINTER &&
+              pam_hybrid_init_options(NULL, &ho) == PAM_ERR_BAD_POINTER,
+          "hybrid_init_options(bad)");
+    const int32_t states[] = {PAM_SAFE_HOLD_CLOSED, PAM_SAFE_VENT, PAM_SAFE_HOLD_PRESSURE};
+    for (size_t i = 0; i < 3; i++) {
+        hb = ho;
+        hb.safe_state = states[i];
+        up = down = -1.0f;
+        int ok = pam_hybrid_init_options(&h, &hb) == PAM_OK &&
+                 pam_hybrid_step(&h, rad(31), rad(30), 3 * BAR, 3 * BAR, 0.0f, &up, &down) == PAM_OK;
+        rc = pam_hybrid_step(&h, rad(31), rad(30), 3 * BAR, 3 * BAR, NAN, &up, &down);
+        int held = states[i] == PAM_SAFE_HOLD_CLOSED ? (up == 5.0f && down == 5.0f)
+                   : states[i] == PAM_SAFE_VENT      ? (up == 0.0f && down == 0.0f)
+                                                     : (up < 5.0f && down > 5.0f);
+        CHECK(ok && rc == PAM_FAULT_NONFINITE_MEASUREMENT && held,
+              "hybrid, safe state %d, NaN load cell: %d, %g, %g V", states[i], rc, (double)up,
+              (double)down);
+    }
+
+    /* The arm: the muscle joints vent or close, the motors go to 0 N m. */
+    static PamArm7 a;
+    PamArm7Options ao;
+    float q[PAM_ARM7_JOINTS];
+    arm_pose(q);
+    PamArm7Target target;
+    PamArm7Reading reading;
+    PamArm7Command cmd;
+    memset(&target, 0, sizeof target);
+    memcpy(target.position_rad, q, sizeof q);
+    memset(&reading, 0, sizeof reading);
+    memcpy(reading.angle_rad, q, sizeof q);
+    static const int muscle[PAM_ARM7_JOINTS] = {1, 1, 0, 1, 0, 1, 1};
+    for (int k = 0; k < PAM_ARM7_JOINTS; k++) {
+        reading.pressure_up_pa[k] = reading.pressure_down_pa[k] = muscle[k] ? 3 * BAR : 0.0f;
+    }
+    for (size_t i = 0; i < 3; i++) {
+        pam_arm7_options_default(&ao);
+        ao.safe_state = states[i];
+        int ok = pam_arm7_init_options(&a, q, &ao) == PAM_OK &&
+                 pam_arm7_step(&a, &target, &reading, &cmd) == PAM_OK;
+        PamArm7Reading bad = reading;
+        bad.pressure_up_pa[5] = NAN;
+        rc = pam_arm7_step(&a, &target, &bad, &cmd);
+        /* hold pressure holds closed on the arm (no pressure hold there) */
+        float v = states[i] == PAM_SAFE_VENT ? 0.0f : 5.0f;
+        float p = states[i] == PAM_SAFE_VENT ? 0.0f : 3 * BAR;
+        int held = 1;
+        for (int k = 0; k < PAM_ARM7_JOINTS; k++) {
+            if (muscle[k]) {
+                held = held && cmd.valve_up_v[k] == v && cmd.valve_down_v[k] == v &&
+                       cmd.pressure_ref_up_pa[k] == p && cmd.pressure_ref_down_pa[k] == p;
+            } else {
+                held = held && cmd.motor_torque_nm[k] == 0.0f;
+            }
+        }
+        CHECK(ok && rc == PAM_FAULT_NONFINITE_MEASUREMENT && held,
+              "arm, safe state %d: %d, joint 1 %g V, %g Pa", states[i], rc,
+              (double)cmd.valve_up_v[0], (double)cmd.pressure_ref_up_pa[0]);
+    }
+}
+
+/* ------------------------------------------------------------------ */
+/* The RST controller, the RLS and seed 002's adaptive loop.           */
+
+/* Seed 002 (Caldwell et al.): Table 3's model (eq. 11), delay 3, and the
+ * closed-loop polynomial Td of eq. (16). */
+static const double SEED002_A[3] = {-2.4463, 2.0028, -0.5529};
+static const double SEED002_B[3] = {0.0078, 0.0529, -0.0212};
+static const double SEED002_D = -0.0237;
+static const float SEED002_TD[4] = {1.0f, -2.64f, 2.3228f, -0.68112f};
+
+static int rst_ticks;
+static int rls_samples;
+static int adaptive_ticks;
+
+/* Coefficient k of x * y (x_len and y_len coefficients). */
+static double conv_at(const float *x, int x_len, const float *y, int y_len, int k) {
+    double s = 0.0;
+    for (int i = 0; i < x_len; i++) {
+        if (k - i >= 0 && k - i < y_len) {
+            s += (double)x[i] * (double)y[k - i];
+        }
+    }
+    return s;
+}
+
+/* max |A R + B G - T| over the coefficients of the closed loop: the
+ * pole-placement equation (eq. 17) checked on the law the library hands
+ * back, so the closed-loop poles are T's (and z = 0). */
+static double placement_residual(const float *a, int na, const float *b, int nb, const float *t,
+                                 int nt, const PamRstLaw *law) {
+    double worst = 0.0;
+    for (int k = 0; k < na + law->r_len + nb + law->g_len; k++) {
+        double tk = k < nt ? t[k] : 0.0;
+        double e = conv_at(a, na, law->r, law->r_len, k) + conv_at(b, nb, law->g, law->g_len, k) - tk;
+        worst = fmax(worst, fabs(e));
+    }
+    return worst;
+}
+
+/* An ARX plant A y = B u + d in double: y(k) from the past (u(k) applied
+ * after), as seed 002's (kernel test ArxPlant). */
+typedef struct {
+    int na, nb, delay;
+    double a[4], b[4], d;
+    double past_y[4], past_u[8]; /* newest first */
+} Arx;
+
+static double arx_output(Arx *p) {
+    double y = p->d;
+    for (int i = 0; i < p->na; i++) {
+        y -= p->a[i] * p->past_y[i];
+    }
+    for (int j = 0; j < p->nb; j++) {
+        y += p->b[j] * p->past_u[p->delay + j - 1];
+    }
+    memmove(p->past_y + 1, p->past_y, sizeof p->past_y - sizeof p->past_y[0]);
+    p->past_y[0] = y;
+    return y;
+}
+
+static void arx_apply(Arx *p, double u) {
+    memmove(p->past_u + 1, p->past_u, sizeof p->past_u - sizeof p->past_u[0]);
+    p->past_u[0] = u;
+}
+
+/* The duty that holds y at rest: A(1) y = B(1) u + d. */
+static double arx_steady_u(const Arx *p, double y) {
+    double a1 = 1.0, b1 = 0.0;
+    for (int i = 0; i < p->na; i++) a1 += p->a[i];
+    for (int j = 0; j < p->nb; j++) b1 += p->b[j];
+    return (a1 * y - p->d) / b1;
+}
+
+static void arx_rest(Arx *p, double y) {
+    double u = arx_steady_u(p, y);
+    for (int i = 0; i < 4; i++) p->past_y[i] = y;
+    for (int i = 0; i < 8; i++) p->past_u[i] = u;
+}
+
+static Arx table3(double y0) {
+    Arx p = {3, 3, 3, {0}, {0}, SEED002_D, {0}, {0}};
+    memcpy(p.a, SEED002_A, sizeof SEED002_A);
+    memcpy(p.b, SEED002_B, sizeof SEED002_B);
+    arx_rest(&p, y0);
+    return p;
+}
+
+static void check_rst_calls(void) {
+    static PamRst never, c;
+    PamRstOptions o, bad;
+    PamRstLaw law;
+    float u = -1.0f;
+    const float one[1] = {1.0f}, f2[2] = {2.0f, 1.0f}, g1[1] = {4.0f};
+    const float nan2[2] = {1.0f, NAN}, zero1[1] = {0.0f};
+    float long13[13] = {1.0f};
+
+    CHECK(pam_rst_size() == sizeof(PamRst) && pam_rst_align() == _Alignof(PamRst) &&
+              sizeof(PamRstOptions) == 32 && sizeof(PamRstLaw) == 208,
+          "PamRst %zu/%zu bytes, options %zu, law %zu", sizeof(PamRst), pam_rst_size(),
+          sizeof(PamRstOptions), sizeof(PamRstLaw));
+    memset(&o, 0x5a, sizeof o);
+    CHECK(pam_rst_options_default(NULL) == PAM_ERR_BAD_POINTER && pam_rst_options_default(&o) == PAM_OK &&
+              o.ts_s == 0.025f && o.u_min == 0.0f && o.u_max == 1.0f && o.safe_command == 0.0f &&
+              o.integrator == 1 && o.order == PAM_DESIGN_HIGH && o.np == 2 &&
+              o.demand_filter_hz == 0.0f,
+          "rst_options_default");
+    CHECK(pam_rst_step(&never, 0.0f, 0.0f, &u) == PAM_ERR_NOT_INITIALIZED &&
+              pam_rst_reset(&never) == PAM_ERR_NOT_INITIALIZED &&
+              pam_rst_fault(&never) == PAM_ERR_NOT_INITIALIZED &&
+              pam_rst_preset(&never, 0.5f) == PAM_ERR_NOT_INITIALIZED &&
+              pam_rst_law(&never, &law) == PAM_ERR_NOT_INITIALIZED && u == -1.0f,
+          "zero-filled PamRst");
+    CHECK(pam_rst_step(NULL, 0.0f, 0.0f, &u) == PAM_ERR_BAD_POINTER &&
+              pam_rst_fault(NULL) == PAM_ERR_BAD_POINTER && pam_rst_reset(NULL) == PAM_ERR_BAD_POINTER &&
+              pam_rst_init_law(NULL, one, 1, one, 1, one, 1, &o) == PAM_ERR_BAD_POINTER,
+          "NULL PamRst");
+
+    /* F = 2 + z^-1, G = H = 4 is normalised by F(0) = 2 (RstLaw::new). */
+    CHECK(pam_rst_init_law(&c, f2, 2, g1, 1, g1, 1, &o) == PAM_OK && pam_rst_law(&c, &law) == PAM_OK &&
+              law.f_len == 2 && law.f[0] == 1.0f && law.f[1] == 0.5f && law.g_len == 1 &&
+              law.g[0] == 2.0f && law.r_len == 3 && law.r[1] == -0.5f && law.r[2] == -0.5f,
+          "init_law normalises F(0) and forms R = (1 - z^-1) F");
+    CHECK(pam_rst_step(&c, 0.0f, 0.0f, NULL) == PAM_ERR_BAD_POINTER && pam_rst_law(&c, NULL) == PAM_ERR_BAD_POINTER,
+          "rst_step(command NULL)");
+
+    /* Bad arguments: each refused with its code, the handle unusable. */
+    struct {
+        const float *f;
+        size_t f_len;
+        const float *g;
+        size_t g_len;
+        float ts, u_min, u_max, safe;
+        int32_t integrator;
+        int32_t want;
+    } law_cases[] = {
+        {NULL, 1, one, 1, 0.025f, 0, 1, 0, 1, PAM_ERR_BAD_POINTER},
+        {one, 0, one, 1, 0.025f, 0, 1, 0, 1, PAM_ERR_INVALID_ARG},
+        {one, 1, one, 0, 0.025f, 0, 1, 0, 1, PAM_ERR_INVALID_ARG},
+        {long13, 13, one, 1, 0.025f, 0, 1, 0, 1, PAM_ERR_INVALID_ARG},
+        {one, 1, nan2, 2, 0.025f, 0, 1, 0, 1, PAM_ERR_INVALID_ARG},
+        {zero1, 1, one, 1, 0.025f, 0, 1, 0, 1, PAM_ERR_CONFIG}, /* F(0) = 0 */
+        {long13, 12, one, 1, 0.025f, 0, 1, 0, 1, PAM_ERR_CONFIG}, /* R needs 13 */
+        {one, 1, one, 1, 0.0f, 0, 1, 0, 1, PAM_ERR_INVALID_TS},
+        {one, 1, one, 1, NAN, 0, 1, 0, 1, PAM_ERR_INVALID_TS},
+        {one, 1, one, 1, -INFINITY, 0, 1, 0, 1, PAM_ERR_INVALID_TS},
+        {one, 1, one, 1, 0.025f, 1, 0, 0, 1, PAM_ERR_INVALID_ARG},      /* unordered */
+        {one, 1, one, 1, 0.025f, NAN, 1, 0, 1, PAM_ERR_INVALID_ARG},    /* NaN limit */
+        {one, 1, one, 1, 0.025f, 0, 1, 2, 1, PAM_ERR_INVALID_ARG},      /* safe outside */
+        {one, 1, one, 1, 0.025f, 0, 1, NAN, 1, PAM_ERR_INVALID_ARG},
+        {one, 1, one, 1, 0.025f, 0, 1, 0, 2, PAM_ERR_INVALID_ARG},      /* integrator flag */
+        {one, 1, one, 1, 0.025f, -INFINITY, INFINITY, 0, 0, PAM_OK},    /* unlimited */
+    };
+    long13[12] = 1.0f;
+    for (size_t i = 0; i < sizeof law_cases / sizeof law_cases[0]; i++) {
+        bad = o;
+        bad.ts_s = law_cases[i].ts;
+        bad.u_min = law_cases[i].u_min;
+        bad.u_max = law_cases[i].u_max;
+        bad.safe_command = law_cases[i].safe;
+        bad.integrator = law_cases[i].integrator;
+        pam_rst_init_law(&c, one, 1, one, 1, one, 1, &o);
+        int32_t rc = pam_rst_init_law(&c, law_cases[i].f, law_cases[i].f_len, law_cases[i].g,
+                                      law_cases[i].g_len, one, 1, &bad);
+        CHECK(rc == law_cases[i].want &&
+                  (rc == PAM_OK) == (pam_rst_step(&c, 0.0f, 0.0f, &u) == PAM_OK),
+              "rst_init_law case %zu: %d, not %d (or the handle's state is wrong)", i, rc,
+              law_cases[i].want);
+    }
+    CHECK(pam_rst_init_law(&c, one, 1, one, 1, one, 1, NULL) == PAM_ERR_BAD_POINTER &&
+              pam_rst_fault(&c) == PAM_ERR_NOT_INITIALIZED,
+          "rst_init_law(options NULL)");
+
+    /* Designs: singular ones and bad design flags. */
+    const float a2[3] = {1.0f, -0.7f, 0.1f};  /* roots 0.5, 0.2 */
+    const float b_common[3] = {0.0f, 1.0f, -0.5f}; /* shares the root 0.5 */
+    const float b_ok[2] = {0.0f, 1.0f};
+    const float b_zero[2] = {0.0f, 0.0f};
+    const float t2[3] = {1.0f, -0.6f, 0.0925f};
+    struct {
+        const float *b;
+        size_t b_len;
+        int32_t order, np;
+        float hz;
+        int32_t want;
+    } design_cases[] = {
+        {b_common, 3, PAM_DESIGN_MINIMUM, 0, 0.0f, PAM_ERR_CONFIG}, /* not coprime */
+        {b_zero, 2, PAM_DESIGN_MINIMUM, 0, 0.0f, PAM_ERR_CONFIG},   /* B = 0 */
+        {b_ok, 2, 2, 0, 0.0f, PAM_ERR_INVALID_ARG},                 /* unknown order */
+        {b_ok, 2, PAM_DESIGN_HIGH, -1, 0.0f, PAM_ERR_INVALID_ARG},
+        {b_ok, 2, PAM_DESIGN_HIGH, 12, 0.0f, PAM_ERR_INVALID_ARG},
+        {b_ok, 2, PAM_DESIGN_HIGH, 1000000, 0.0f, PAM_ERR_INVALID_ARG}, /* huge order */
+        {b_ok, 2, PAM_DESIGN_HIGH, 11, 0.0f, PAM_ERR_CONFIG},       /* F, G do not fit */
+        {b_ok, 2, PAM_DESIGN_MINIMUM, 0, -1.0f, PAM_ERR_INVALID_ARG},
+        {b_ok, 2, PAM_DESIGN_MINIMUM, 0, NAN, PAM_ERR_INVALID_ARG},
+        {b_ok, 2, PAM_DESIGN_MINIMUM, 0, 20.0f, PAM_ERR_CONFIG},    /* Nyquist at 25 ms */
+        {b_ok, 2, PAM_DESIGN_MINIMUM, 0, 6.0f, PAM_OK},
+        {b_ok, 2, PAM_DESIGN_HIGH, 2, 0.0f, PAM_OK},
+    };
+    for (size_t i = 0; i < sizeof design_cases / sizeof design_cases[0]; i++) {
+        bad = o;
+        bad.order = design_cases[i].order;
+        bad.np = design_cases[i].np;
+        bad.demand_filter_hz = design_cases[i].hz;
+        int32_t rc = pam_rst_init_design(&c, a2, 3, design_cases[i].b, design_cases[i].b_len, t2, 3, &bad);
+        CHECK(rc == design_cases[i].want &&
+                  (rc == PAM_OK) == (pam_rst_fault(&c) == PAM_OK),
+              "rst_init_design case %zu: %d, not %d", i, rc, design_cases[i].want);
+    }
+    CHECK(pam_rst_init_design(&c, NULL, 3, b_ok, 2, t2, 3, &o) == PAM_ERR_BAD_POINTER &&
+              pam_rst_init_design(&c, a2, 3, b_ok, 2, t2, 0, &o) == PAM_ERR_INVALID_ARG &&
+              pam_rst_init_design(&c, a2, 3, b_ok, 2, (const float *)(const void *)((const char *)t2 + 1), 2, &o) ==
+                  PAM_ERR_BAD_POINTER,
+          "rst_init_design pointers and lengths");
+}
+
+/* A first-order plant y(k+1) = 0.9 y(k) + 0.1 u(k) under the PI-like RST
+ * law designed by hand: with R = 1 - z^-1 (F = 1) and G = g0 + g1 z^-1,
+ * A R + B G = 1 + (0.1 g0 - 1.9) z^-1 + (0.9 + 0.1 g1) z^-2, which is
+ * (1 - 0.5 z^-1)^2 for g0 = 9, g1 = -6.5; H = G(1) = 2.5. */
+static void check_rst_first_order(void) {
+    static PamRst byhand, designed;
+    PamRstOptions o;
+    PamRstLaw law;
+    pam_rst_options_default(&o);
+    o.ts_s = 0.01f;
+    o.u_min = -10.0f;
+    o.u_max = 10.0f;
+    o.order = PAM_DESIGN_MINIMUM;
+    const float f[1] = {1.0f}, g[2] = {9.0f, -6.5f}, h[1] = {2.5f};
+    const float a[2] = {1.0f, -0.9f}, b[2] = {0.0f, 0.1f}, t[3] = {1.0f, -1.0f, 0.25f};
+    CHECK(pam_rst_init_law(&byhand, f, 1, g, 2, h, 1, &o) == PAM_OK &&
+              pam_rst_init_design(&designed, a, 2, b, 2, t, 3, &o) == PAM_OK &&
+              pam_rst_law(&designed, &law) == PAM_OK,
+          "first-order RST laws");
+    CHECK(law.f_len == 1 && law.g_len == 2 && near(law.g[0], 9.0, 1e-4) && near(law.g[1], -6.5, 1e-4) &&
+              law.h_len == 1 && near(law.h[0], 2.5, 1e-4),
+          "designed law F %d, G %d: %g %g, H %g (by hand 9, -6.5, 2.5)", law.f_len, law.g_len,
+          (double)law.g[0], (double)law.g[1], (double)law.h[0]);
+    /* Closed loop from rest, a unit step from k = 1: both controllers
+     * against the designed response, the difference equation T y = B H r
+     * in double (a double pole at 0.5). */
+    double y = 0.0, y_ref[3] = {0.0, 0.0, 0.0}, r_hist[3] = {0.0, 0.0, 0.0};
+    double worst = 0.0, worst_u = 0.0;
+    for (int k = 0; k < 60; k++) {
+        float ua, ub;
+        double r = k >= 1 ? 1.0 : 0.0;
+        int32_t ra = pam_rst_step(&byhand, (float)r, (float)y, &ua);
+        int32_t rb = pam_rst_step(&designed, (float)r, (float)y, &ub);
+        rst_ticks += 2;
+        if (ra != PAM_OK || rb != PAM_OK) {
+            worst = INFINITY;
+        }
+        worst_u = fmax(worst_u, fabs((double)ua - (double)ub));
+        worst = fmax(worst, fabs(y - y_ref[0]));
+        /* the reference model: y(k+1) = y(k) - 0.25 y(k-1) + 0.25 r(k) (T y = B H r) */
+        memmove(r_hist + 1, r_hist, 2 * sizeof r_hist[0]);
+        r_hist[0] = r;
+        double next = y_ref[0] - 0.25 * y_ref[1] + 0.25 * r_hist[0];
+        y_ref[2] = y_ref[1];
+        y_ref[1] = y_ref[0];
+        y_ref[0] = next;
+        y = 0.9 * y + 0.1 * ua;
+    }
+    CHECK(worst < 1e-5 && worst_u < 1e-4 && near(y, 1.0, 1e-5),
+          "first-order loop: worst deviation from the designed response %.2e, law vs design "
+          "%.2e, y(60) = %.6f",
+          worst, worst_u, y);
+
+    /* The safe command: a NaN reference or measurement latches a fault;
+     * the command is the options' safe command (here 0.3) until reset. */
+    o.safe_command = 0.3f;
+    float u = -1.0f;
+    CHECK(pam_rst_init_law(&byhand, f, 1, g, 2, h, 1, &o) == PAM_OK &&
+              pam_rst_step(&byhand, 1.0f, 0.0f, &u) == PAM_OK && near(u, 2.5, 1e-6),
+          "first step from rest: u = H r = %g, expected 2.5", (double)u);
+    int32_t rc = pam_rst_step(&byhand, 1.0f, NAN, &u);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && u == 0.3f && pam_rst_fault(&byhand) == rc,
+          "NaN measurement: %d, u = %g", rc, (double)u);
+    rc = pam_rst_step(&byhand, 1.0f, 0.5f, &u);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && u == 0.3f, "fault not latched: %d, %g", rc, (double)u);
+    CHECK(pam_rst_preset(&byhand, NAN) == PAM_ERR_INVALID_ARG && pam_rst_preset(&byhand, 0.5f) == PAM_OK &&
+              pam_rst_fault(&byhand) == PAM_FAULT_NONFINITE_MEASUREMENT,
+          "preset keeps the fault");
+    CHECK(pam_rst_reset(&byhand) == PAM_OK && pam_rst_fault(&byhand) == PAM_OK &&
+              pam_rst_step(&byhand, INFINITY, 0.0f, &u) == PAM_FAULT_NONFINITE_SETPOINT && u == 0.3f,
+          "infinite reference after reset: u = %g", (double)u);
+    /* Preset: with the integrator and r = y the next command is the preset. */
+    CHECK(pam_rst_reset(&byhand) == PAM_OK && pam_rst_preset(&byhand, 4.0f) == PAM_OK &&
+              pam_rst_step(&byhand, 0.7f, 0.7f, &u) == PAM_OK && near(u, 4.0, 1e-6) &&
+              pam_rst_preset(&byhand, 50.0f) == PAM_OK && pam_rst_step(&byhand, 0.7f, 0.7f, &u) == PAM_OK &&
+              u == 10.0f,
+          "bumpless preset (limited to 10): %g", (double)u);
+}
+
+/* Seed 002's designs (eq. 18-24) and the closed loop on Table 3's plant. */
+static void check_rst_seed002(void) {
+    static PamRst c;
+    PamRstOptions o;
+    PamRstLaw law;
+    pam_rst_options_default(&o);
+    float a[4] = {1.0f}, b[6] = {0.0f, 0.0f, 0.0f};
+    for (int i = 0; i < 3; i++) {
+        a[i + 1] = (float)SEED002_A[i];
+        b[i + 3] = (float)SEED002_B[i];
+    }
+    /* The minimum-order controller, eq. (18)-(19) as printed. */
+    o.order = PAM_DESIGN_MINIMUM;
+    static const double F0[5] = {1.0, 0.8063, 0.6525, 0.4321, -0.3403};
+    static const double G0[4] = {13.3012, -34.5306, 30.1477, -8.8757};
+    int ok = pam_rst_init_design(&c, a, 4, b, 6, SEED002_TD, 4, &o) == PAM_OK &&
+             pam_rst_law(&c, &law) == PAM_OK && law.f_len == 5 && law.g_len == 4;
+    double worst = 0.0;
+    for (int i = 0; ok && i < 5; i++) worst = fmax(worst, fabs(law.f[i] - F0[i]));
+    for (int i = 0; ok && i < 4; i++) worst = fmax(worst, fabs(law.g[i] - G0[i]) / 30.0);
+    CHECK(ok && worst < 2e-4, "seed 002 eq. 18-19 at f32: worst (relative for G) %.2e", worst);
+    /* The high-order controller (np = 2), eq. (22)-(24): H = G(1) = 0.0425. */
+    pam_rst_options_default(&o);
+    ok = pam_rst_init_design(&c, a, 4, b, 6, SEED002_TD, 4, &o) == PAM_OK &&
+         pam_rst_law(&c, &law) == PAM_OK;
+    double g1 = 0.0;
+    for (int i = 0; i < law.g_len; i++) g1 += law.g[i];
+    double res = placement_residual(a, 4, b, 6, SEED002_TD, 4, &law);
+    CHECK(ok && law.f_len == 8 && law.g_len == 7 && near(law.g[0], 1.6653, 0.005) &&
+              near(law.h[0], 0.0425, 5e-5) && near(g1, law.h[0], 1e-5) && law.r_len == 9,
+          "seed 002 eq. 22-24: F %d, G %d coefficients, g0 %g, H %g (0.0425 printed)", law.f_len,
+          law.g_len, (double)law.g[0], (double)law.h[0]);
+    /* (1 - z^-1) A F + B G = Td: closed-loop poles 0.86, 0.88, 0.90 and z = 0. */
+    CHECK(res < 2e-5, "seed 002 high-order law misses Td by %.2e", res);
+
+    /* On Table 3's plant (with its offset d) at rest at 1.0 V, preset to
+     * the holding duty; the reference steps to 1.2 V. Unsaturated, the
+     * deviation from rest follows Td dy = B H dr exactly (the integrator
+     * cancels d): compare with that difference equation in double. */
+    Arx p = table3(1.0);
+    double u0 = arx_steady_u(&p, 1.0);
+    CHECK(pam_rst_preset(&c, (float)u0) == PAM_OK, "preset");
+    double dy_ref[4] = {0}, dr[8] = {0};
+    double worst_dev = 0.0, u_lo = 1.0, u_hi = 0.0, y = 1.0;
+    int steps_ok = 1;
+    for (int k = 0; k < 400; k++) {
+        y = arx_output(&p);
+        double r = k >= 10 ? 1.2 : 1.0;
+        float u;
+        steps_ok = steps_ok && pam_rst_step(&c, (float)r, (float)y, &u) == PAM_OK;
+        rst_ticks++;
+        arx_apply(&p, u);
+        u_lo = fmin(u_lo, u);
+        u_hi = fmax(u_hi, u);
+        worst_dev = fmax(worst_dev, fabs((y - 1.0) - dy_ref[0]));
+        /* Td dy(k+1) = (B H dr)(k+1): dy(k+1) = 2.64 dy(k) - 2.3228 dy(k-1)
+         * + 0.68112 dy(k-2) + H (b0 dr(k-2) + b1 dr(k-3) + b2 dr(k-4)) */
+        memmove(dr + 1, dr, 7 * sizeof dr[0]);
+        dr[0] = r - 1.0;
+        double next = 2.64 * dy_ref[0] - 2.3228 * dy_ref[1] + 0.68112 * dy_ref[2] +
+                      law.h[0] * (SEED002_B[0] * dr[2] + SEED002_B[1] * dr[3] + SEED002_B[2] * dr[4]);
+        memmove(dy_ref + 1, dy_ref, 3 * sizeof dy_ref[0]);
+        dy_ref[0] = next;
+    }
+    CHECK(steps_ok && u_lo > 0.0 && u_hi < 1.0 && worst_dev < 2e-4 && near(y, 1.2, 1e-4),
+          "seed 002 RST on Table 3: deviation from B H / Td %.2e V, u in [%.3f, %.3f], y(400) "
+          "= %.5f V",
+          worst_dev, u_lo, u_hi, y);
+}
+
+/* A known ARX system, y = 1.5 y(k-1) - 0.7 y(k-2) + u(k-1) + 0.5 u(k-2)
+ * + 0.2, driven by a deterministic pseudo-random +/-1 input (a 32-bit
+ * LCG's top bit): the RLS recovers theta = [-1.5, 0.7, 1, 0.5, 0.2]. */
+static void check_rls(void) {
+    static PamRls never, r;
+    PamRlsOptions o;
+    PamRlsReport rep;
+    float theta[PAM_RLS_MAX_PARAMS];
+    const float zeros[5] = {0};
+
+    CHECK(pam_rls_size() == sizeof(PamRls) && pam_rls_align() == _Alignof(PamRls) &&
+              sizeof(PamRlsOptions) == 24 && sizeof(PamRlsReport) == 20,
+          "PamRls sizes");
+    memset(&o, 0x5a, sizeof o);
+    CHECK(pam_rls_options_default(NULL) == PAM_ERR_BAD_POINTER && pam_rls_options_default(&o) == PAM_OK &&
+              o.na == 3 && o.nb == 3 && o.delay == 3 && o.offset == 1 && o.forgetting == 0.0f &&
+              o.p0 == 1e6f,
+          "rls_options_default");
+    CHECK(pam_rls_update(&never, 0.0f, 0.0f) == PAM_ERR_NOT_INITIALIZED &&
+              pam_rls_theta(&never, theta, 12) == PAM_ERR_NOT_INITIALIZED &&
+              pam_rls_report(&never, &rep) == PAM_ERR_NOT_INITIALIZED &&
+              pam_rls_reset(&never) == PAM_ERR_NOT_INITIALIZED && pam_rls_update(NULL, 0, 0) == PAM_ERR_BAD_POINTER,
+          "zero-filled or NULL PamRls");
+    o = (PamRlsOptions){2, 2, 1, 1, 1.0f, 1e4f};
+    struct {
+        PamRlsOptions o;
+        const float *theta0;
+        size_t len;
+        int32_t want;
+    } cases[] = {
+        {{2, 2, 1, 1, 1.0f, 1e4f}, NULL, 5, PAM_ERR_BAD_POINTER},
+        {{2, 2, 1, 1, 1.0f, 1e4f}, zeros, 4, PAM_ERR_INVALID_ARG}, /* length */
+        {{2, 2, 1, 1, 1.0f, 1e4f}, zeros, 0, PAM_ERR_INVALID_ARG},
+        {{-1, 2, 1, 1, 1.0f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG},
+        {{2, 0, 1, 1, 1.0f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG},
+        {{2, 2, -3, 1, 1.0f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG},
+        {{2, 2, 1, 2, 1.0f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG},  /* offset flag */
+        {{1000000, 2, 1, 0, 1.0f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG}, /* huge order */
+        {{2, 2, 16, 1, 1.0f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG}, /* history 17 */
+        {{6, 6, 1, 1, 1.0f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG},  /* 13 parameters */
+        {{2, 2, 1, 1, 1.5f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG},
+        {{2, 2, 1, 1, -0.5f, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG},
+        {{2, 2, 1, 1, NAN, 1e4f}, zeros, 5, PAM_ERR_INVALID_ARG},
+        {{2, 2, 1, 1, 1.0f, 0.0f}, zeros, 5, PAM_ERR_INVALID_ARG},
+        {{2, 2, 1, 1, 1.0f, INFINITY}, zeros, 5, PAM_ERR_INVALID_ARG},
+        {{2, 2, 1, 1, 1.0f, 1e4f}, zeros, 5, PAM_OK},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        pam_rls_init(&r, &o, zeros, 5);
+        int32_t rc = pam_rls_init(&r, &cases[i].o, cases[i].theta0, cases[i].len);
+        CHECK(rc == cases[i].want && (rc == PAM_OK) == (pam_rls_update(&r, 0.0f, 0.0f) == PAM_OK),
+              "rls_init case %zu: %d, not %d", i, rc, cases[i].want);
+    }
+    const float nan_theta[5] = {0, 0, NAN, 0, 0};
+    CHECK(pam_rls_init(&r, &o, nan_theta, 5) == PAM_ERR_INVALID_ARG &&
+              pam_rls_init(&r, NULL, zeros, 5) == PAM_ERR_BAD_POINTER &&
+              pam_rls_init(NULL, &o, zeros, 5) == PAM_ERR_BAD_POINTER,
+          "rls_init NaN theta0, NULL options");
+
+    static const double truth[5] = {-1.5, 0.7, 1.0, 0.5, 0.2};
+    const float forgetting[2] = {1.0f, 0.0f}; /* constant; seed 002's variable */
+    for (int f = 0; f < 2; f++) {
+        o.forgetting = forgetting[f];
+        CHECK(pam_rls_init(&r, &o, zeros, 5) == PAM_OK, "rls_init");
+        uint32_t lcg = 12345u;
+        double y1 = 0.0, y2 = 0.0, u1 = 0.0, u2 = 0.0;
+        int filling = 0, updated = 0;
+        for (int k = 0; k < 400; k++) {
+            double y = 1.5 * y1 - 0.7 * y2 + u1 + 0.5 * u2 + 0.2;
+            lcg = lcg * 1664525u + 1013904223u;
+            double u = (lcg >> 31) ? 1.0 : -1.0;
+            CHECK(pam_rls_update(&r, (float)u, (float)y) == PAM_OK, "rls_update");
+            rls_samples++;
+            pam_rls_report(&r, &rep);
+            filling += rep.outcome == PAM_RLS_FILLING;
+            updated += rep.outcome == PAM_RLS_UPDATED;
+            y2 = y1;
+            y1 = y;
+            u2 = u1;
+            u1 = u;
+        }
+        double worst = 0.0;
+        CHECK(pam_rls_theta(&r, theta, 5) == PAM_OK && pam_rls_report(&r, &rep) == PAM_OK, "theta");
+        for (int i = 0; i < 5; i++) worst = fmax(worst, fabs(theta[i] - truth[i]));
+        CHECK(worst < 1e-3 && filling == 2 && updated == 398 && rep.n_params == 5 &&
+                  fabs(rep.error) < 1e-3 && rep.lambda <= 1.0f && rep.trace > 0.0f,
+              "RLS (forgetting %g) recovers the ARX system to %.1e (theta %g %g %g %g %g), "
+              "%d filling, %d updated, last error %g",
+              (double)forgetting[f], worst, (double)theta[0], (double)theta[1], (double)theta[2],
+              (double)theta[3], (double)theta[4], filling, updated, (double)rep.error);
+    }
+    /* A NaN sample: the fault code, the estimate kept, the history refilled. */
+    float before[5], after[5];
+    pam_rls_theta(&r, before, 5);
+    int32_t rc = pam_rls_update(&r, NAN, 1.0f);
+    pam_rls_theta(&r, after, 5);
+    pam_rls_report(&r, &rep);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && memcmp(before, after, sizeof before) == 0 &&
+              rep.outcome == PAM_RLS_REJECTED && isnan(rep.error) &&
+              pam_rls_update(&r, 0.0f, INFINITY) == PAM_FAULT_NONFINITE_MEASUREMENT &&
+              pam_rls_update(&r, 1.0f, 1.0f) == PAM_OK && pam_rls_report(&r, &rep) == PAM_OK &&
+              rep.outcome == PAM_RLS_FILLING,
+          "NaN sample: %d, outcome %d", rc, rep.outcome);
+    CHECK(pam_rls_theta(&r, theta, 4) == PAM_ERR_INVALID_ARG && pam_rls_theta(&r, NULL, 5) == PAM_ERR_BAD_POINTER &&
+              pam_rls_report(&r, NULL) == PAM_ERR_BAD_POINTER,
+          "rls_theta too short or NULL");
+    CHECK(pam_rls_reset(&r) == PAM_OK && pam_rls_theta(&r, theta, 12) == PAM_OK && theta[0] == 0.0f &&
+              theta[4] == 0.0f && pam_rls_report(&r, &rep) == PAM_OK && rep.outcome == PAM_RLS_FILLING &&
+              near(rep.trace, 5e4, 1.0),
+          "reset: theta0 and P(0) = 1e4 I (trace %g)", (double)rep.trace);
+}
+
+/* max over 0.05..1 Hz of |B/A (model) - B/A (plant)| / |B/A (plant)| (Ts
+ * 25 ms, delay 3), as the kernel's gain-step test measures convergence. */
+static double response_error(const float *theta, const Arx *p) {
+    static const double freqs[5] = {0.05, 0.1, 0.2, 0.5, 1.0};
+    double worst = 0.0;
+    for (int f = 0; f < 5; f++) {
+        double w = 2.0 * PI * freqs[f] * 0.025, ar[2][2] = {{1, 0}, {1, 0}}, br[2][2] = {{0}};
+        for (int i = 0; i < 3; i++) {
+            double c = cos(-w * (i + 1)), s = sin(-w * (i + 1));
+            ar[0][0] += theta[i] * c, ar[0][1] += theta[i] * s;
+            ar[1][0] += p->a[i] * c, ar[1][1] += p->a[i] * s;
+            c = cos(-w * (i + 3)), s = sin(-w * (i + 3));
+            br[0][0] += theta[3 + i] * c, br[0][1] += theta[3 + i] * s;
+            br[1][0] += p->b[i] * c, br[1][1] += p->b[i] * s;
+        }
+        double g[2][2];
+        for (int m = 0; m < 2; m++) {
+            double den = ar[m][0] * ar[m][0] + ar[m][1] * ar[m][1];
+            g[m][0] = (br[m][0] * ar[m][0] + br[m][1] * ar[m][1]) / den;
+            g[m][1] = (br[m][1] * ar[m][0] - br[m][0] * ar[m][1]) / den;
+        }
+        worst = fmax(worst, hypot(g[0][0] - g[1][0], g[0][1] - g[1][1]) / hypot(g[1][0], g[1][1]));
+    }
+    return worst;
+}
+
+/* Seed 002's adaptive loop on Table 3's plant (with its offset) tracking
+ * the 0.1 Hz square wave 0.7 <-> 1.3 V; after 2 min the plant's gain B
+ * rises by 30 % (the supply 200 -> 300 kPa of Fig. 11). As the kernel's
+ * gain_step_keeps_tracking, at f32 and noise-free. */
+static void check_adaptive(void) {
+    static PamAdaptive never, a;
+    PamAdaptiveOptions o, bad;
+    PamAdaptiveReport rep;
+    PamRstLaw law, designed;
+    float theta[PAM_ADAPTIVE_PARAMS], u = -1.0f;
+
+    CHECK(pam_adaptive_size() == sizeof(PamAdaptive) && pam_adaptive_align() == _Alignof(PamAdaptive) &&
+              sizeof(PamAdaptiveOptions) == 16 && sizeof(PamAdaptiveReport) == 36,
+          "PamAdaptive sizes");
+    memset(&o, 0x5a, sizeof o);
+    CHECK(pam_adaptive_options_default(NULL) == PAM_ERR_BAD_POINTER &&
+              pam_adaptive_options_default(&o) == PAM_OK && o.order == PAM_DESIGN_HIGH && o.np == 2 &&
+              o.regressors == PAM_REGRESSORS_HIGH_PASS && o.safe_command == 0.0f,
+          "adaptive_options_default");
+    CHECK(pam_adaptive_step(&never, 1, 1, &u) == PAM_ERR_NOT_INITIALIZED &&
+              pam_adaptive_model(&never, theta) == PAM_ERR_NOT_INITIALIZED &&
+              pam_adaptive_step(NULL, 1, 1, &u) == PAM_ERR_BAD_POINTER && u == -1.0f &&
+              pam_adaptive_init(NULL, &o) == PAM_ERR_BAD_POINTER,
+          "zero-filled or NULL PamAdaptive");
+    const struct {
+        int32_t order, np, regressors;
+        float safe;
+        int32_t want;
+    } cases[] = {
+        {5, 2, 0, 0.0f, PAM_ERR_INVALID_ARG},
+        {PAM_DESIGN_HIGH, -2, 0, 0.0f, PAM_ERR_INVALID_ARG},
+        {PAM_DESIGN_HIGH, 100000, 0, 0.0f, PAM_ERR_INVALID_ARG},
+        {PAM_DESIGN_HIGH, 6, 0, 0.0f, PAM_ERR_CONFIG}, /* R outgrows the capacity */
+        {PAM_DESIGN_HIGH, 2, 2, 0.0f, PAM_ERR_INVALID_ARG},
+        {PAM_DESIGN_HIGH, 2, 0, 1.5f, PAM_ERR_INVALID_ARG},
+        {PAM_DESIGN_HIGH, 2, 0, NAN, PAM_ERR_INVALID_ARG},
+        {PAM_DESIGN_MINIMUM, 0, PAM_REGRESSORS_LEVELS, 1.0f, PAM_OK},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        bad = (PamAdaptiveOptions){cases[i].order, cases[i].np, cases[i].regressors, cases[i].safe};
+        pam_adaptive_init(&a, &o);
+        int32_t rc = pam_adaptive_init(&a, &bad);
+        CHECK(rc == cases[i].want && (rc == PAM_OK) == (pam_adaptive_fault(&a) == PAM_OK),
+              "adaptive_init case %zu: %d, not %d", i, rc, cases[i].want);
+    }
+    CHECK(pam_adaptive_init(&a, NULL) == PAM_ERR_BAD_POINTER && pam_adaptive_fault(&a) == PAM_ERR_NOT_INITIALIZED,
+          "adaptive_init(options NULL)");
+
+    /* The initial law is seed 002's high-order design from Table 3, as
+     * pam_rst_init_design makes it. */
+    static PamRst rst;
+    PamRstOptions ro;
+    pam_rst_options_default(&ro);
+    float am[4] = {1.0f}, bm[6] = {0};
+    for (int i = 0; i < 3; i++) {
+        am[i + 1] = (float)SEED002_A[i];
+        bm[i + 3] = (float)SEED002_B[i];
+    }
+    CHECK(pam_adaptive_init(&a, &o) == PAM_OK && pam_adaptive_law(&a, &law) == PAM_OK &&
+              pam_rst_init_design(&rst, am, 4, bm, 6, SEED002_TD, 4, &ro) == PAM_OK &&
+              pam_rst_law(&rst, &designed) == PAM_OK && memcmp(&law, &designed, sizeof law) == 0 &&
+              pam_adaptive_model(&a, theta) == PAM_OK && theta[0] == (float)SEED002_A[0] &&
+              theta[5] == (float)SEED002_B[2] && theta[6] == 0.0f,
+          "the adaptive loop starts from Table 3 and its law (H %g)", (double)law.h[0]);
+
+    Arx p = table3(0.7);
+    CHECK(pam_adaptive_preset(&a, (float)arx_steady_u(&p, 0.7)) == PAM_OK &&
+              pam_adaptive_preset(&a, NAN) == PAM_ERR_INVALID_ARG,
+          "adaptive preset");
+    const int n = 14400, step_at = 4800, half = 200;
+    double acc = 0.0, worst_before = 0.0, worst_after = 0.0, u_lo = 1.0, u_hi = 0.0;
+    int ok = 1;
+    for (int k = 0; k < n; k++) {
+        if (k == step_at) {
+            for (int j = 0; j < 3; j++) p.b[j] *= 1.3;
+        }
+        double y = arx_output(&p);
+        double r = (k / half) % 2 == 0 ? 0.7 : 1.3;
+        ok = ok && pam_adaptive_step(&a, (float)r, (float)y, &u) == PAM_OK;
+        adaptive_ticks++;
+        arx_apply(&p, u);
+        u_lo = fmin(u_lo, u);
+        u_hi = fmax(u_hi, u);
+        int phase = k % half;
+        if (phase >= half - 40) acc += r - y;
+        if (phase == half - 1) {
+            double e = fabs(acc / 40.0);
+            acc = 0.0;
+            if (k >= 1200 && k < step_at) worst_before = fmax(worst_before, e);
+            if (k >= step_at + 2 * half) worst_after = fmax(worst_after, e);
+        }
+    }
+    const float table3_theta[7] = {(float)SEED002_A[0], (float)SEED002_A[1], (float)SEED002_A[2],
+                                   (float)SEED002_B[0], (float)SEED002_B[1], (float)SEED002_B[2], 0};
+    double from = response_error(table3_theta, &p);
+    CHECK(pam_adaptive_model(&a, theta) == PAM_OK && pam_adaptive_report(&a, &rep) == PAM_OK, "model");
+    double to = response_error(theta, &p);
+    if (verbose) {
+        printf("adaptive: steady error before the gain step %.1e V, after %.1e V; response error "
+               "to the new plant %.3f (Table 3) -> %.3f; u in [%.3f, %.3f]; %u steps, %u "
+               "redesigns, %u projections, %u frozen, %u refused\n",
+               worst_before, worst_after, from, to, u_lo, u_hi, rep.steps, rep.redesigns,
+               rep.projections, rep.frozen, rep.refused);
+    }
+    CHECK(ok && worst_before < 1e-4 && worst_after < 1e-4 && u_lo > 0.0 && u_hi < 1.0,
+          "adaptive loop across the gain step: steady error %.1e V before, %.1e V after, u in "
+          "[%.3f, %.3f]",
+          worst_before, worst_after, u_lo, u_hi);
+    CHECK(near(from, 0.23, 0.01) && to < 0.9 * from && rep.steps == (uint32_t)n &&
+              rep.redesigns > 0 && rep.redesigns <= rep.steps,
+          "the model moves toward the new plant: response error %.3f -> %.3f; %u redesigns", from,
+          to, rep.redesigns);
+
+    /* A NaN reading latches the fault: the safe duty, the estimate and
+     * the law stay, until reset (back to Table 3). */
+    PamRstLaw held;
+    float kept[PAM_ADAPTIVE_PARAMS];
+    pam_adaptive_law(&a, &law);
+    int32_t rc = pam_adaptive_step(&a, 1.0f, NAN, &u);
+    int held_ok = u == 0.0f;
+    for (int k = 0; k < 50; k++) {
+        held_ok = held_ok && pam_adaptive_step(&a, 1.0f, 1.0f, &u) == rc && u == 0.0f;
+    }
+    pam_adaptive_law(&a, &held);
+    pam_adaptive_model(&a, kept);
+    CHECK(rc == PAM_FAULT_NONFINITE_MEASUREMENT && held_ok && memcmp(&law, &held, sizeof law) == 0 &&
+              memcmp(kept, theta, sizeof kept) == 0 && pam_adaptive_fault(&a) == rc &&
+              pam_adaptive_step(&a, INFINITY, 1.0f, &u) == rc,
+          "adaptive NaN reading: %d, u %g", rc, (double)u);
+    CHECK(pam_adaptive_reset(&a) == PAM_OK && pam_adaptive_fault(&a) == PAM_OK &&
+              pam_adaptive_law(&a, &law) == PAM_OK && memcmp(&law, &designed, sizeof law) == 0 &&
+              pam_adaptive_report(&a, &rep) == PAM_OK && rep.steps == 0 &&
+              pam_adaptive_step(&a, NAN, 1.0f, &u) == PAM_FAULT_NONFINITE_SETPOINT,
+          "adaptive reset");
+}
+
 int main(void) {
     verbose = getenv("PAM_HARNESS_VERBOSE") != NULL;
     check_abi();
@@ -1884,11 +2666,18 @@ int main(void) {
     check_arm_seed003_tracking();
     check_arm_tool_force();
     check_arm_seed003_faults();
+    check_safe_states();
+    check_rst_calls();
+    check_rst_first_order();
+    check_rst_seed002();
+    check_rls();
+    check_adaptive();
     FILE *out = failed ? stderr : stdout;
     fprintf(out,
             "firmware harness: %d ticks (cascade %d, hybrid %d, arm %d, of which seed 003's "
-            "loop %d), %d passed, %d failed\n",
-            cascade_ticks + hybrid_ticks + arm_ticks, cascade_ticks, hybrid_ticks, arm_ticks,
-            arm_seed003_ticks, passed, failed);
+            "loop %d, rst %d, adaptive %d), %d RLS samples, %d passed, %d failed\n",
+            cascade_ticks + hybrid_ticks + arm_ticks + rst_ticks + adaptive_ticks, cascade_ticks,
+            hybrid_ticks, arm_ticks, arm_seed003_ticks, rst_ticks, adaptive_ticks, rls_samples,
+            passed, failed);
     return failed ? 1 : 0;
 }

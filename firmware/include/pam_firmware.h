@@ -678,7 +678,8 @@ int32_t pam_rst_init_law(PamRst *out, const float *f, size_t f_len, const float 
  * order, np out of range, a cut-off NaN/infinite/< 0; PAM_ERR_CONFIG when
  * pam-core refuses the design: A_R and B not coprime (a common root, to
  * working precision), B(1) = 0 without the integrator, a system beyond the
- * solver's 16 unknowns or the capacity, a cut-off at or above Nyquist.
+ * solver's 16 unknowns or the capacity (seed 002's plant: np above 5), a
+ * cut-off at or above Nyquist.
  */
 int32_t pam_rst_init_design(PamRst *out, const float *a, size_t a_len, const float *b,
                             size_t b_len, const float *t, size_t t_len,
@@ -828,7 +829,7 @@ typedef struct PamAdaptive {
 /* How pam_adaptive_init builds the loop. 16 bytes. */
 typedef struct PamAdaptiveOptions {
     int32_t order;      /* PAM_DESIGN_*; seed 002's is PAM_DESIGN_HIGH */
-    int32_t np;         /* with PAM_DESIGN_HIGH: 0..2 fit the capacity */
+    int32_t np;         /* with PAM_DESIGN_HIGH: 0..5 fit the capacity (seed 002: 2) */
     int32_t regressors; /* PAM_REGRESSORS_* */
     float safe_command; /* the duty cycle while a fault is latched, 0..1 */
 } PamAdaptiveOptions;
@@ -852,7 +853,8 @@ int32_t pam_adaptive_options_default(PamAdaptiveOptions *out);
  * 0..1 out) with the options' design, regressors and safe command, into
  * *out. Returns PAM_OK; PAM_ERR_BAD_POINTER; PAM_ERR_INVALID_ARG (an unknown
  * flag, np out of range, a safe command NaN or outside 0..1);
- * PAM_ERR_CONFIG (pam-core refuses: e.g. np above 2 outgrows the capacity).
+ * PAM_ERR_CONFIG (pam-core refuses: e.g. np above 5, whose R = (1 - z^-1) F
+ * outgrows the 12 coefficients).
  * On failure *out is marked not initialised.
  */
 int32_t pam_adaptive_init(PamAdaptive *out, const PamAdaptiveOptions *options);

@@ -126,7 +126,8 @@ pub struct PamAdaptiveOptions {
     /// `PAM_DESIGN_MINIMUM` or `PAM_DESIGN_HIGH` (seed 002's).
     pub order: i32,
     /// With `PAM_DESIGN_HIGH`: the degree of `P`, `0..=PAM_RST_CAPACITY - 1`
-    /// (seed 002: 2; beyond 2 the law outgrows the capacity and init fails).
+    /// (seed 002: 2; above 5 `R = (1 - z^-1) F` outgrows the capacity and
+    /// init fails).
     pub np: i32,
     /// `PAM_REGRESSORS_HIGH_PASS` or `PAM_REGRESSORS_LEVELS`.
     pub regressors: i32,
@@ -230,7 +231,7 @@ pub unsafe extern "C" fn pam_adaptive_options_default(out: *mut PamAdaptiveOptio
 /// `out` or `options`; [`PAM_ERR_INVALID_ARG`] for an unknown order or
 /// regressor flag, `np` outside `0..PAM_RST_CAPACITY`, a safe command that
 /// is NaN or outside 0..1; [`PAM_ERR_CONFIG`] when pam-core refuses the
-/// loop (e.g. `np` above 2: the high-order law does not fit the
+/// loop (e.g. `np` above 5: the high-order `R` does not fit the
 /// capacity). On failure `*out` is marked not initialised (if `out` is
 /// usable).
 ///
