@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The firmware proof: builds pam-core's f32 cascade and hybrid
 # position/force loops and the seed 003 7-axis arm's decentralised cascade
-# (and its seed 000 rig and seed 003 arm, as test plants) as a no_std
+# and seed 002's RST controller, RLS and adaptive loop (and the seed 000
+# rig and seed 003 arm, as test plants) as a no_std
 # static library, links a C program against it with the system C compiler
 # (the link is the panic-never check, see src/lib.rs) and runs it.
 #

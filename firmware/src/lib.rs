@@ -1,7 +1,8 @@
 //! # pam-firmware
 //!
-//! The firmware proof of `pam-core`: seed 000 loops and the seed 003 arm's
-//! in `f32` as a `no_std` static library with a C ABI
+//! The firmware proof of `pam-core`: seed 000 loops, the seed 003 arm's
+//! and seed 002's polynomial controllers in `f32` as a `no_std` static
+//! library with a C ABI
 //! (`include/pam_firmware.h`). A C program
 //! (`harness/harness.c`) links it with the system C compiler and checks
 //! it; `run.sh` builds and runs both.
@@ -17,6 +18,11 @@
 //!   disturbance observer with the sensorless tool force (`pam_arm7_*`).
 //! * [`arm_plant`]: a test plant for it, pam-core's seed 003 arm and its
 //!   RK4 step (`pam_arm7_plant_*`).
+//! * [`rst`]: the RST pole-placement controller (`pam_rst_*`).
+//! * [`rls`]: on-line ARX identification by UD recursive least squares
+//!   (`pam_rls_*`).
+//! * [`adaptive`]: seed 002's adaptive pole-placement loop
+//!   (`pam_adaptive_*`).
 //!
 //! What building and linking this crate proves:
 //!
