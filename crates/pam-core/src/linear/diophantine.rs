@@ -329,8 +329,8 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
 }
 
 /// `P M Q = L U` of the `S x S` Sylvester matrix by Gaussian elimination
-/// with full pivoting (Golub & Van Loan, *Matrix Computations*, 4th ed.,
-/// algorithm 3.4.3), `L` unit lower and `U` upper triangular in one matrix.
+/// with complete pivoting (Golub & Van Loan, *Matrix Computations*, 4th ed.,
+/// section 3.4), `L` unit lower and `U` upper triangular in one matrix.
 ///
 /// It is nalgebra's `FullPivLU::new` and `solve` step for step (the same
 /// pivot search, column-major with the first largest `|m_ij|` winning, and
