@@ -59,7 +59,7 @@ use crate::pipeline::{
 use crate::plant::arm::{Arm, ArmMuscle, JointActuator};
 use crate::plant::muscle::Dmsp20;
 use crate::plant::rig::PulleyGeometry;
-use crate::real::{Real, DEG_PER_RAD, PA_PER_BAR};
+use crate::real::{Finite, Real, DEG_PER_RAD, PA_PER_BAR};
 use crate::sim::setpoint::JointTarget;
 use nalgebra::{SVector, Vector3};
 
@@ -177,8 +177,8 @@ enum JointController<T> {
         model: ArmMuscle<T>,
         /// The flatness controller and the joint-velocity filter it reads.
         flatness: Option<(ArmFlatness<T>, Differentiator<T>)>,
-        /// The last finite pressure references, which
-        /// [`crate::pipeline::SafeState::HoldPressure`] holds.
+        /// The pressure references of the last tick whose whole command was
+        /// finite, which [`crate::pipeline::SafeState::HoldPressure`] holds.
         last_refs: Option<MusclePair<T>>,
     },
     Motor {
@@ -721,14 +721,10 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
                     law,
                     tail,
                     flatness,
-                    last_refs,
                     ..
                 } => {
                     let dp = if finite { law.update(r, y) + f } else { nan };
                     let refs = tail.allocation.allocate(dp * T::lit(PA_PER_BAR));
-                    if refs.up.is_finite() && refs.down.is_finite() {
-                        *last_refs = Some(refs);
-                    }
                     *act = match flatness {
                         Some((flat, velocity)) => {
                             let v = velocity.update(m.angle).first;
@@ -747,6 +743,15 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
             }
         }
         self.last_motor = out.motor_torque;
+        // a tick counts as good, and its references as the ones to hold,
+        // only when its whole command is finite
+        if out.all_finite() {
+            for (j, act) in self.joints.iter_mut().zip(&out.joints) {
+                if let JointController::Muscle { last_refs, .. } = j {
+                    *last_refs = Some(act.pressure_ref);
+                }
+            }
+        }
         let tool_force = match (&self.observer, self.tool) {
             (Some(o), Some(t)) => o
                 .tool_force(&angles, t.link, &t.point, T::lit(TOOL_FORCE_DAMPING))
@@ -795,8 +800,8 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
     }
 
     /// [`crate::pipeline::SafeState::HoldPressure`], joint by joint: a muscle joint whose
-    /// pressure configuration asks for it tracks its last finite pressure
-    /// references with its PI pressure loops (also under flatness control,
+    /// pressure configuration asks for it tracks the pressure references of
+    /// the last good tick (a finite command) with its PI pressure loops (also under flatness control,
     /// whose model needs the joint velocity a faulted sensor may not give);
     /// every other joint holds its fixed safe command (a muscle joint's
     /// closed or venting valves, a motor's zero torque). `None`, the fixed
