@@ -5,7 +5,7 @@ Units: angles in degrees and pressures in bar (gauge) where a name says so
 """
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, Literal, final
 
 import numpy as np
@@ -208,14 +208,42 @@ def simulate(
     encoder_pulses_per_turn: int = 180000,
     pressure_noise_bar: float = 0.002,
     seed: int = 1,
+    faults: Sequence[Fault] = ...,
+    reset_at: Sequence[float] = ...,
+    progress: Callable[[int, int], object] | None = None,
 ) -> dict[str, Any]:
-    """Arrays keyed time, setpoint, angle, measured_angle, velocity,
-    pressure_up, pressure_down, pressure_ref_up, pressure_ref_down,
-    valve_up, valve_down, contact_force, muscle_torque, torque_pressure,
-    torque_newton, torque_estimate, force_estimate, force_reference, contact
-    (SI, gauge Pa; estimates NaN for a loop without an estimator), plus
-    "fault" (None or the loop's latched fault). A CalibrationLoop adds
-    "tip_mass_estimate" (kg or None) and "calibration_samples"."""
+    """Arrays keyed time, fault_code, setpoint, angle, measured_angle,
+    velocity, pressure_up, pressure_down, pressure_ref_up,
+    pressure_ref_down, valve_up, valve_down, contact_force, muscle_torque,
+    torque_pressure, torque_newton, torque_estimate, force_estimate,
+    force_reference, contact (SI, gauge Pa; estimates NaN for a loop
+    without an estimator; fault_code 0 or the latched fault's C code),
+    plus "fault" (None or the loop's latched fault), "fault_windows" (each
+    fault's start and end, s) and "reset_times" (s). A CalibrationLoop adds
+    "tip_mass_estimate" (kg or None) and "calibration_samples".
+    ``progress(done, ticks)`` is called between chunks of the run."""
+
+@final
+class Fault:
+    """A scheduled fault for ``simulate``: ``target`` ("angle",
+    "pressure_up", "pressure_down", "load_cell", "valve_up", "valve_down",
+    "supply") fails as ``kind`` ("nan", "dropout", "stuck", "bias", "jump"
+    for a sensor; "stuck" for a valve; "drop" for the supply) from ``at``
+    until ``until`` (s; None: the end); ``value`` in deg, bar, N or V."""
+
+    def __new__(
+        cls, target: str, kind: str, *, at: float, until: float | None = None, value: float | None = None
+    ) -> Self: ...
+    @property
+    def target(self) -> str: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def at(self) -> float: ...
+    @property
+    def until(self) -> float | None: ...
+    @property
+    def value(self) -> float | None: ...
 
 _ComplexArray = NDArray[np.complex128]
 
@@ -733,6 +761,7 @@ def simulate_arm(
     wrench_noise: float = 0.1,
     seed: int = 1,
     wrenches: Sequence[tuple[float, int, Sequence[float]]] = ...,
+    progress: Callable[[int, int], object] | None = None,
 ) -> dict[str, Any]:
     """Arrays of shape ``(rows, N)`` keyed setpoint, setpoint_velocity,
     angle, velocity, pressure_up, pressure_down, actuator_torque,
@@ -900,6 +929,7 @@ class DisturbanceObserver:
 # --- seed 002 Fig. 3: Caldwell's braided muscle ----------------------------
 
 __all__ += ["CaldwellMuscle"]
+__all__ += ["Fault"]
 
 @final
 class CaldwellMuscle:

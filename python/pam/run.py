@@ -4,6 +4,8 @@ units control engineers read (degrees, bar)."""
 from __future__ import annotations
 
 import json
+import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,7 +21,7 @@ PA_PER_BAR = 1e5
 
 #: The unit of every signal a run records (the kernel's SI; gauge Pa).
 UNITS: dict[str, str] = {
-    "time": "s",
+    "time": "s", "fault_code": "1",
     "angle": "rad", "measured_angle": "rad", "setpoint": "rad",
     "velocity": "rad/s", "setpoint_velocity": "rad/s",
     "pressure_up": "Pa", "pressure_down": "Pa", "pressure_ref_up": "Pa", "pressure_ref_down": "Pa",
@@ -32,6 +34,40 @@ UNITS: dict[str, str] = {
 }
 #: ``Run.save``'s file format: its name and version in the file's metadata.
 RUN_FORMAT = ("pam-run", 1)
+#: The fault codes of the ``fault_code`` signal (0: none; the C ABI's numbers).
+FAULT_CODES = {
+    1: "non_finite_measurement", 2: "non_finite_setpoint", 3: "non_finite_command",
+    4: "measurement_out_of_range", 5: "angle_jump", 6: "frozen_sensor",
+}
+#: Runs longer than this many ticks show a progress bar by default.
+PROGRESS_TICKS = 200_000
+
+
+@dataclass(frozen=True)
+class Injection:
+    """A fault as a run injected it: on the first tick at or after
+    ``fault.at`` (``start``, s) until the first tick at or after
+    ``fault.until`` (``end``, s; None: to the end of the run)."""
+
+    fault: _pam.Fault
+    start: float
+    end: float | None
+
+
+@dataclass(frozen=True)
+class FaultEvent:
+    """What the loop did about one injected fault."""
+
+    injection: Injection
+    detected: float | None
+    """Time (s) of the first tick from the injection on at which the loop
+    held a latched fault (possibly after the fault ended: a stale angle
+    is caught by the jump when the reading comes back); None if it never
+    did before the next reset (``reset_at``) or the end of the run."""
+    latency_ticks: int | None
+    """Ticks from the injection to the detection (0: on the injection's tick)."""
+    code: str | None
+    """The latched fault (``loop.fault``'s spelling)."""
 
 
 @dataclass(frozen=True)
@@ -70,6 +106,28 @@ class Run:
     """Scalar results of the loop, e.g. a CalibrationLoop's
     ``tip_mass_estimate`` (kg, None if it saw too few rest samples) and
     ``calibration_samples``."""
+    injected: tuple[Injection, ...] = ()
+    """The faults injected (``simulate(..., faults=...)``), in order."""
+    resets: tuple[float, ...] = ()
+    """Times (s) at which the loop was reset (``reset_at``)."""
+
+    def fault_events(self) -> list[FaultEvent]:
+        """Per injected fault, when the loop latched a fault (from the
+        ``fault_code`` signal) and the latency in ticks. A fault latched
+        before the injection counts only if it was still held then."""
+        code, t = self.signals["fault_code"], self.time
+        events = []
+        for inj in self.injected:
+            first = int(np.searchsorted(t, inj.start - 1e-9))
+            stops = [r for r in self.resets if r > inj.start]
+            last = len(t) if not stops else int(np.searchsorted(t, min(stops) - 1e-9))
+            held = np.flatnonzero(code[first:last] != 0)
+            if held.size:
+                k = first + int(held[0])
+                events.append(FaultEvent(inj, float(t[k]), k - first, FAULT_CODES[int(code[k])]))
+            else:
+                events.append(FaultEvent(inj, None, None, None))
+        return events
 
     def __getitem__(self, name: str) -> FloatArray:
         return self.signals[name]
@@ -80,7 +138,9 @@ class Run:
         (SI, as ``run[name]``) and ``__meta__``, a JSON string with the
         format's name and version, the title, the fault, the extras (which
         must be JSON numbers, strings, booleans or None) and the units.
-        ``pam.load_run`` reads it back. Returns the path written."""
+        ``pam.load_run`` reads it back. Returns the path written. The
+        injected faults and the reset times go into ``__meta__`` too
+        (``injected``, ``resets``)."""
         path = Path(path)
         if path.suffix != ".npz":
             path = path.with_name(path.name + ".npz")
@@ -91,6 +151,12 @@ class Run:
             "fault": self.fault,
             "extras": self.extras,
             "units": {k: UNITS.get(k, "") for k in self.signals},
+            "injected": [
+                {"target": i.fault.target, "kind": i.fault.kind, "at": i.fault.at, "until": i.fault.until,
+                 "value": i.fault.value, "start": i.start, "end": i.end}
+                for i in self.injected
+            ],
+            "resets": list(self.resets),
         }
         try:
             text = json.dumps(meta, allow_nan=True)
@@ -252,6 +318,9 @@ def simulate(
     *,
     duration: float,
     title: str = "pam run",
+    faults: Sequence[_pam.Fault] = (),
+    reset_at: Sequence[float] = (),
+    progress: bool | None = None,
     **options: Any,
 ) -> Run:
     """Runs ``loop`` against ``plant`` from rest at equilibrium at the
@@ -265,16 +334,69 @@ def simulate(
     ``pressure_noise_bar``, ``wrench_noise``, ``seed``, ``wrenches``
     (``(time s, site, (fx, fy, fz, mx, my, mz))`` pushes on the arm). An
     arm's signals are ``(rows, N)``, the tool force estimate ``(rows,
-    3)``."""
-    if isinstance(plant, _pam.Arm):
-        if not isinstance(loop, _pam.JointLoop) or not isinstance(setpoint, _pam.JointTrajectory):
-            raise _pam.PamError("an Arm runs under a JointLoop along a JointTrajectory")
-        raw = _pam.simulate_arm(plant, loop, setpoint, duration=duration, **options)
-    else:
-        raw = _pam.simulate(plant, loop, setpoint, duration=duration, **options)  # type: ignore[arg-type]
+    3)``.
+
+    On the rig, ``faults`` (``pam.Fault``) are injected on schedule and at
+    each time of ``reset_at`` (s) the loop is reset and restarted
+    bumplessly (docs/safety.md, "Fault injection"); ``run.fault_code``
+    records the latched fault tick by tick, ``run.fault_events()`` the
+    detection latencies. ``progress``: a bar on stderr while the run goes
+    (tqdm's if installed); None shows it for runs of more than
+    ``PROGRESS_TICKS`` ticks, True always, False never. Ctrl-C stops a run
+    with ``KeyboardInterrupt``."""
+    ticks = duration / loop.ts if isinstance(duration, (int, float)) else 0.0
+    show = progress if progress is not None else ticks > PROGRESS_TICKS
+    bar = _Bar(title) if show else None
+    try:
+        if isinstance(plant, _pam.Arm):
+            if not isinstance(loop, _pam.JointLoop) or not isinstance(setpoint, _pam.JointTrajectory):
+                raise _pam.PamError("an Arm runs under a JointLoop along a JointTrajectory")
+            if faults or reset_at:
+                raise _pam.PamError("`faults` and `reset_at` are injected on the rig (pam.Rig) only, not yet on an arm")
+            raw = _pam.simulate_arm(plant, loop, setpoint, duration=duration, progress=bar, **options)
+        else:
+            raw = _pam.simulate(
+                plant, loop, setpoint, duration=duration, faults=list(faults),  # type: ignore[arg-type]
+                reset_at=list(reset_at), progress=bar, **options,
+            )
+    finally:
+        if bar is not None:
+            bar.close()
     fault = raw.pop("fault")
+    windows = raw.pop("fault_windows", [])
+    resets = tuple(raw.pop("reset_times", []))
     extras = {key: raw.pop(key) for key in ("tip_mass_estimate", "calibration_samples") if key in raw}
-    return Run(signals=raw, fault=fault, title=title, extras=extras)
+    injected = tuple(Injection(f, start, end) for f, (start, end) in zip(faults, windows))
+    return Run(signals=raw, fault=fault, title=title, extras=extras, injected=injected, resets=resets)
+
+
+class _Bar:
+    """A progress bar on stderr for ``progress(done, ticks)`` callbacks:
+    tqdm's when it is installed, else one line rewritten in place."""
+
+    def __init__(self, title: str) -> None:
+        self.title = title
+        self.tqdm: Any = None
+        self.shown = False
+        try:
+            from tqdm import tqdm  # type: ignore[import-untyped]
+        except ImportError:
+            return
+        self.tqdm = tqdm(desc=title, unit="tick", file=sys.stderr)
+
+    def __call__(self, done: int, ticks: int) -> None:
+        if self.tqdm is not None:
+            self.tqdm.total = ticks
+            self.tqdm.update(done - self.tqdm.n)
+            return
+        self.shown = True
+        print(f"\r{self.title}: {100 * done // ticks:3d} % ({done}/{ticks} ticks)", end="", file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        if self.tqdm is not None:
+            self.tqdm.close()
+        elif self.shown:
+            print(file=sys.stderr, flush=True)
 
 
 def load_run(path: str | Path) -> Run:
@@ -287,4 +409,8 @@ def load_run(path: str | Path) -> Run:
         if (meta.get("format"), meta.get("version")) != RUN_FORMAT:
             raise _pam.PamError(f"`path` {path} holds {meta.get('format')} version {meta.get('version')}, not {RUN_FORMAT}")
         signals = {k: data[k] for k in data.files if k != "__meta__"}
-    return Run(signals, meta["fault"], meta["title"], meta["extras"])
+    injected = tuple(
+        Injection(_pam.Fault(i["target"], i["kind"], at=i["at"], until=i["until"], value=i["value"]), i["start"], i["end"])
+        for i in meta.get("injected", [])
+    )
+    return Run(signals, meta["fault"], meta["title"], meta["extras"], injected, tuple(meta.get("resets", [])))

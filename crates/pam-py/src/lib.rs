@@ -76,6 +76,7 @@ mod control;
 mod convert;
 mod dynamics;
 mod estimate;
+mod faults;
 mod linear;
 mod plant;
 mod sim;
@@ -112,8 +113,6 @@ impl From<KernelError> for PyErr {
         err
     }
 }
-
-type KResult<T> = Result<T, KernelError>;
 
 /// The Python spelling of a latched loop fault.
 pub(crate) fn fault_name(fault: Fault) -> &'static str {

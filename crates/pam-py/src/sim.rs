@@ -4,9 +4,10 @@ use crate::control::cascade::PyCascadeLoop;
 use crate::control::interaction;
 use crate::control::joint::{AnyJointConfig, PyJointLoop};
 use crate::convert::{whole, MAX_TICKS};
+use crate::faults::{FaultyRig, FaultySensors, PyFault, Schedule};
 use crate::plant::arm::{AnyArm, PyArm};
 use crate::plant::PyRig;
-use crate::{bad, fault_name, KResult, KernelError, PA_PER_BAR};
+use crate::{bad, fault_name, KernelError, PA_PER_BAR};
 use nalgebra::SVector;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pam_core::control::cascade::CascadePositionLoop;
@@ -16,8 +17,8 @@ use pam_core::pipeline::Loop;
 use pam_core::pipeline::{Actuation, Drives, Measurements, Wrench};
 use pam_core::plant::arm::{Arm, JointActuator};
 use pam_core::plant::rig::RigState;
-use pam_core::presets::seed000::Seed000Rig;
 use pam_core::real::Finite;
+use pam_core::sim::integrate::Plant;
 use pam_core::sim::sensors::SensorModel;
 use pam_core::sim::sensors::{ArmSensorConfig, ArmSensors};
 use pam_core::sim::sensors::{SensorConfig, Sensors};
@@ -74,7 +75,7 @@ impl PySetpoint {
 
 /// A loop `simulate` can run on the rig: it starts bumplessly from a
 /// preset `dP`.
-trait Startable:
+pub(crate) trait Startable:
     Loop<f64, Setpoint = f64, Measurements = Measurements<f64>, Command = Actuation<f64>> + Send
 {
     fn preset(&mut self, dp: f64) -> Result<(), pam_core::Error>;
@@ -97,25 +98,37 @@ startable!(
     interaction::CalibrationLoopF64
 );
 
-/// A change to a plant's load between two parts of a run.
-pub(crate) trait PlantChange<C> {
-    fn apply(&mut self, change: &C) -> Result<(), pam_core::Error>;
-}
-
-/// The rig takes no changes.
-impl PlantChange<()> for Seed000Rig<f64> {
-    fn apply(&mut self, _: &()) -> Result<(), pam_core::Error> {
-        Ok(())
-    }
+/// Something that happens between two ticks of a run, the plant in
+/// `state`: a load that steps, a fault that starts or ends, the loop reset.
+pub(crate) trait RunEvent<P: Simulated<f64>, S: SensorModel<P::Readings>, L> {
+    fn apply(
+        &self,
+        sim: &mut Simulator<f64, P, S>,
+        control: &mut L,
+        state: &P::State,
+    ) -> Result<(), pam_core::Error>;
 }
 
 /// An arm's change: the wrench (force N, moment N m, base frame) at a
 /// force site from then on.
-impl<const N: usize> PlantChange<(usize, Wrench<f64>)> for Arm<f64, N> {
-    fn apply(&mut self, (site, wrench): &(usize, Wrench<f64>)) -> Result<(), pam_core::Error> {
-        self.set_external_wrench(*site, *wrench)
+impl<const N: usize, S, L> RunEvent<Arm<f64, N>, S, L> for (usize, Wrench<f64>)
+where
+    S: SensorModel<<Arm<f64, N> as Simulated<f64>>::Readings>,
+{
+    fn apply(
+        &self,
+        sim: &mut Simulator<f64, Arm<f64, N>, S>,
+        _: &mut L,
+        _: &<Arm<f64, N> as Plant<f64>>::State,
+    ) -> Result<(), pam_core::Error> {
+        sim.plant_mut().set_external_wrench(self.0, self.1)
     }
 }
+
+/// Most ticks run with the GIL released at a time: between two chunks the
+/// run checks for Ctrl-C and reports its progress (10 000 ticks: 20 s of
+/// the rig, 5 s of an arm; well under a second of wall time each).
+pub(crate) const CHUNK_TICKS: usize = 10_000;
 
 /// A run's kernel error, a diverging plant named as such.
 fn run_error(e: KernelError) -> PyErr {
@@ -133,10 +146,13 @@ fn run_error(e: KernelError) -> PyErr {
 /// released, keeping every `every`-th tick; returns the trace as a dict of
 /// SI arrays by signal name: shape `(rows,)` for a scalar signal, `(rows,
 /// width)` for a per-joint one.
-/// `changes` are `(tick, change)` pairs in tick order: before tick `tick`
-/// the run pauses and `change` is applied to the plant (a load that steps).
+/// `events` are `(tick, event)` pairs in tick order: before tick `tick` the
+/// run pauses and applies `event`. The run goes in chunks of at most
+/// [`CHUNK_TICKS`] (the same bits as one run: the simulator continues
+/// where it stopped); between two it checks for signals (Ctrl-C raises
+/// `KeyboardInterrupt`) and calls `progress(done, ticks)` if given.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn run_traced<'py, P, S, L, R, C>(
+pub(crate) fn run_traced<'py, P, S, L, R, E>(
     py: Python<'py>,
     sim: &mut Simulator<f64, P, S>,
     control: &mut L,
@@ -144,34 +160,39 @@ pub(crate) fn run_traced<'py, P, S, L, R, C>(
     state: &mut P::State,
     ticks: usize,
     every: usize,
-    changes: &[(usize, C)],
+    events: &[(usize, E)],
+    progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>>
 where
-    P: Simulated<f64> + Send + PlantChange<C>,
+    P: Simulated<f64> + Send,
     P::State: Finite + Send,
     S: SensorModel<P::Readings> + Send,
     L: Loop<f64, Measurements = P::Readings, Setpoint = R::Value> + Send,
     L::Command: Drives<P::Input> + Recorded<f64>,
     R: Reference<f64> + Send,
-    C: Sync,
+    E: RunEvent<P, S, L>,
 {
     let layout = sim.layout(control, reference);
     let rows = Trace::<f64>::rows_for(ticks, every);
     let width = layout.width();
     let mut data = vec![0.0; rows * width];
-    py.detach(|| -> KResult<()> {
-        let mut trace = Trace::new(&mut data, layout, every)?;
-        let mut first = 0;
-        for (at, change) in changes {
-            let at = (*at).min(ticks);
-            sim.run_from(control, reference, state, &mut trace, first, at - first)?;
-            sim.plant_mut().apply(change)?;
-            first = at;
+    let mut trace = Trace::new(&mut data, layout, every).map_err(KernelError)?;
+    let mut pending = events.iter().peekable();
+    let mut done = 0;
+    while done < ticks {
+        while let Some((_, event)) = pending.next_if(|(at, _)| *at <= done) {
+            event.apply(sim, control, state).map_err(KernelError)?;
         }
-        sim.run_from(control, reference, state, &mut trace, first, ticks - first)?;
-        Ok(())
-    })
-    .map_err(run_error)?;
+        let next = pending.peek().map_or(ticks, |(at, _)| (*at).min(ticks));
+        let end = next.min(done + CHUNK_TICKS);
+        py.detach(|| sim.run_from(control, reference, state, &mut trace, done, end - done))
+            .map_err(|e| run_error(KernelError(e)))?;
+        done = end;
+        py.check_signals()?;
+        if let Some(report) = progress {
+            report.call1((done, ticks))?;
+        }
+    }
     let out = PyDict::new(py);
     let mut offset = 0;
     for signal in layout.signals() {
@@ -231,19 +252,23 @@ where
 }
 
 /// Everything `simulate` needs besides the loop.
-struct Scenario {
-    sim: Simulator<f64, Seed000Rig<f64>, Sensors<f64>>,
+struct Scenario<'py> {
+    sim: Simulator<f64, FaultyRig, FaultySensors<Sensors<f64>>>,
     setpoint: Setpoint<f64, SETPOINT_CAPACITY>,
     start: f64,
     /// What set `start`: "initial_angle_deg", or "setpoint" (its first value).
     start_from: &'static str,
     ticks: usize,
+    schedule: Schedule,
+    progress: Option<Bound<'py, PyAny>>,
 }
 
-impl Scenario {
+impl<'py> Scenario<'py> {
     /// Runs `control` from rest at equilibrium (GIL released); the SI
-    /// signals by name, plus `fault`.
-    fn run<'py, L: Startable>(
+    /// signals by name, plus `fault`, and when faults or resets were
+    /// scheduled `fault_windows` (each fault's start and end, s; None: to
+    /// the end) and `reset_times` (s), on the ticks they took effect.
+    fn run<L: Startable>(
         mut self,
         py: Python<'py>,
         control: &mut L,
@@ -259,9 +284,21 @@ impl Scenario {
             &mut state,
             self.ticks,
             1,
-            &[] as &[(usize, ())],
+            &self.schedule.events,
+            self.progress.as_ref(),
         )?;
         out.set_item("fault", control.fault().map(fault_name))?;
+        let ts = control.sample_time();
+        let time = |tick: usize| tick as f64 * ts;
+        let windows: Vec<(f64, Option<f64>)> = self
+            .schedule
+            .windows
+            .iter()
+            .map(|&(on, off)| (time(on), off.map(time)))
+            .collect();
+        let resets: Vec<f64> = self.schedule.resets.iter().map(|&k| time(k)).collect();
+        out.set_item("fault_windows", windows)?;
+        out.set_item("reset_times", resets)?;
         Ok(out)
     }
 
@@ -269,7 +306,7 @@ impl Scenario {
     /// there is none: a start beyond the stops, or a load the muscles
     /// cannot hold there at the loop's mean pressure.
     fn equilibrium(&self, mean_pressure_bar: f64) -> PyResult<(RigState<f64>, f64)> {
-        let config = self.sim.plant().config();
+        let config = self.sim.plant().rig().config();
         let (upper, lower) = (config.stops.upper, config.stops.lower);
         // degrees to a micro-degree, so 30 deg reads "30"
         let deg = |rad: f64| (rad.to_degrees() * 1e6).round() / 1e6;
@@ -291,6 +328,7 @@ impl Scenario {
         }
         self.sim
             .plant()
+            .rig()
             .equilibrium(self.start, mean_pressure_bar * PA_PER_BAR)
             .map_err(|e| match e {
                 pam_core::Error::OutOfRange(_) => bad(
@@ -307,13 +345,31 @@ impl Scenario {
     }
 }
 
+/// `progress` if it is None or callable, else a `PamError`.
+fn callable(progress: Option<Bound<'_, PyAny>>) -> PyResult<Option<Bound<'_, PyAny>>> {
+    match progress {
+        Some(p) if !p.is_callable() => Err(bad(
+            "progress",
+            &format!(
+                "must be None or a callable progress(done, ticks) (got {})",
+                p.repr()?
+            ),
+        )),
+        p => Ok(p),
+    }
+}
+
 /// Closed-loop simulation from rest at equilibrium. Returns SI arrays.
 /// `loop` is a CascadeLoop, HybridLoop, ImpedanceLoop or CalibrationLoop;
 /// a CalibrationLoop also returns `tip_mass_estimate` (kg, or None when
-/// it saw too few rest samples) and `calibration_samples`.
+/// it saw too few rest samples) and `calibration_samples`. `faults`
+/// (`pam.Fault`) are injected on schedule, and the loop's `reset()` is
+/// called at each time of `reset_at` (s); `progress(done, ticks)` is
+/// called every few thousand ticks.
 #[pyfunction]
 #[pyo3(signature = (rig, r#loop, setpoint, *, duration, plant_dt = 1e-4, initial_angle_deg = None,
-    encoder_pulses_per_turn = 180_000, pressure_noise_bar = 0.002, seed = 1))]
+    encoder_pulses_per_turn = 180_000, pressure_noise_bar = 0.002, seed = 1, faults = Vec::new(),
+    reset_at = Vec::new(), progress = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -326,7 +382,11 @@ fn simulate<'py>(
     encoder_pulses_per_turn: i128,
     pressure_noise_bar: f64,
     seed: i128,
+    faults: Vec<PyFault>,
+    reset_at: Vec<f64>,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let progress = callable(progress)?;
     let encoder_pulses_per_turn = whole(
         "encoder_pulses_per_turn",
         encoder_pulses_per_turn,
@@ -381,12 +441,20 @@ fn simulate<'py>(
             (probe.next_value(), "setpoint")
         }
     };
+    let ticks = ticks.round().max(1.0) as usize;
     let scenario = Scenario {
-        sim: simulator(rig.inner, sensors, plant_dt, ts)?,
+        sim: simulator(
+            FaultyRig::new(rig.inner, &faults)?,
+            FaultySensors::new(sensors, &faults),
+            plant_dt,
+            ts,
+        )?,
         setpoint: sp,
         start,
         start_from,
-        ticks: ticks.round().max(1.0) as usize,
+        ticks,
+        schedule: Schedule::new(&faults, &reset_at, ts, ticks)?,
+        progress,
     };
     let p0 = cascade.mean_pressure_bar;
     if r#loop.is_instance_of::<PyCascadeLoop>() {
@@ -671,7 +739,7 @@ impl PyJointTrajectory {
 }
 
 /// Options of an arm run (besides the arm, the loop and the trajectory).
-struct ArmRun {
+struct ArmRun<'py> {
     duration: f64,
     plant_dt: f64,
     every: usize,
@@ -681,6 +749,8 @@ struct ArmRun {
     sensors: (u32, f64, f64, u64),
     /// `(time s, site, wrench)`: the wrench at the site from that time on.
     wrenches: Vec<(f64, usize, Wrench<f64>)>,
+    /// Called as `progress(done, ticks)` between chunks of the run.
+    progress: Option<Bound<'py, PyAny>>,
 }
 
 /// Runs `config`'s loop on `arm` along `trajectory` (moves or samples).
@@ -689,7 +759,7 @@ fn run_arm<'py, const N: usize>(
     arm: &Arm<f64, N>,
     config: &JointSpaceConfig<f64, N>,
     trajectory: &PyJointTrajectory,
-    run: &ArmRun,
+    run: &ArmRun<'py>,
 ) -> PyResult<Bound<'py, PyDict>> {
     if trajectory.samples.is_empty() {
         let mut reference = trajectory.build::<N>()?;
@@ -718,7 +788,7 @@ fn run_arm_on<'py, const N: usize, R>(
     config: &JointSpaceConfig<f64, N>,
     reference: &mut R,
     start_target: JointTarget<f64, N>,
-    run: &ArmRun,
+    run: &ArmRun<'py>,
 ) -> PyResult<Bound<'py, PyDict>>
 where
     R: Reference<f64, Value = JointTarget<f64, N>> + Send,
@@ -815,6 +885,7 @@ where
         ticks,
         run.every,
         &changes,
+        run.progress.as_ref(),
     )?;
     out.set_item("fault", control.fault().map(fault_name))?;
     Ok(out)
@@ -830,12 +901,14 @@ where
 /// `every`-th tick. `wrenches`: `(time s, site, (fx, fy, fz, mx, my, mz))`
 /// events, each applying that wrench (N, N m, base frame; by the
 /// environment on the arm) at a force site from the first tick at or after
-/// its time on. Returns SI arrays of shape `(rows, N)` by name (the tool
-/// force estimate `(rows, 3)`), plus `time` `(rows,)` and `fault`.
+/// its time on. `progress(done, ticks)` is called every few thousand
+/// ticks. Returns SI arrays of shape `(rows, N)` by name (the tool force
+/// estimate `(rows, 3)`), plus `time` and `fault_code` `(rows,)` and
+/// `fault`.
 #[pyfunction]
 #[pyo3(signature = (arm, r#loop, trajectory, *, duration, plant_dt = 1e-4, every = 1, cold_start = false,
     initial_deg = None, mean_pressure_bar = 3.0, encoder_bits = 17, pressure_noise_bar = 0.002,
-    wrench_noise = 0.1, seed = 1, wrenches = Vec::new()))]
+    wrench_noise = 0.1, seed = 1, wrenches = Vec::new(), progress = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_arm<'py>(
     py: Python<'py>,
@@ -853,7 +926,9 @@ fn simulate_arm<'py>(
     wrench_noise: f64,
     seed: i128,
     wrenches: Vec<(f64, i128, Vec<f64>)>,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let progress = callable(progress)?;
     let every = whole("every", every, 1, MAX_TICKS)?;
     let encoder_bits = whole("encoder_bits", encoder_bits, 1, 32)?;
     let seed = whole("seed", seed, 0, u64::MAX)?;
@@ -888,6 +963,7 @@ fn simulate_arm<'py>(
         mean_pressure: mean_pressure_bar,
         sensors: (encoder_bits, pressure_noise_bar, wrench_noise, seed),
         wrenches: events,
+        progress,
     };
     let mismatch = || bad("loop", "was built for an arm with another number of joints");
     match (&arm.inner, &r#loop.config) {
@@ -909,5 +985,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_arm, m)?)?;
     m.add_class::<PyJointTrajectory>()?;
     m.add_class::<PySetpoint>()?;
+    m.add_class::<crate::faults::PyFault>()?;
     Ok(())
 }

@@ -6,8 +6,9 @@
 //!
 //! One tick, in order: the plant's true readings, the sensors' reading of
 //! them, the next set-point, the loop's command, the trace row (if the tick
-//! is kept), then the plant held at that command for `Ts / plant_dt` RK4
-//! steps, each followed by [`Simulated::after_step`] (hysteresis commits).
+//! is kept: time and the loop's fault code first, [`fault_code`]), then
+//! the plant held at that command for `Ts / plant_dt` RK4 steps, each
+//! followed by [`Simulated::after_step`] (hysteresis commits).
 //!
 //! A `plant_dt` that RK4 cannot integrate stably at the plant's fastest
 //! time constant ([`Simulated::fastest_time_constant`],
@@ -16,12 +17,12 @@
 //! diverged, which no loop should see as a sensor fault.
 
 use crate::error::{positive, Error};
-use crate::pipeline::{Drives, Loop, Readings};
+use crate::pipeline::{Drives, Fault, Loop, Readings};
 use crate::real::{Finite, Real};
 use crate::sim::integrate::{rk4_step, Plant, RK4_STABLE_STEP};
 use crate::sim::sensors::SensorModel;
 use crate::sim::setpoint::Reference;
-use crate::sim::trace::{Layout, Recorded, Row, Signal, Trace, TIME};
+use crate::sim::trace::{Layout, Recorded, Row, Signal, Trace};
 
 /// A plant the simulator can run: a continuous [`Plant`] that says what a
 /// perfect sensor reads of it and what the trace records of it.
@@ -54,6 +55,27 @@ pub fn max_plant_dt<T: Real, P: Simulated<T>>(plant: &P) -> Option<T> {
     plant
         .fastest_time_constant()
         .map(|tau| T::lit(RK4_STABLE_STEP) * tau)
+}
+
+/// The first part of every simulation row: the time (s) and the fault the
+/// loop holds after the tick ([`fault_code`]), so a trace shows when a
+/// fault latched and when a reset cleared it.
+pub const TICK: &[Signal] = &[Signal::scalar("time"), Signal::scalar("fault_code")];
+
+/// A latched fault as a number for a trace: 0 for none, else the C ABI's
+/// codes (`PAM_FAULT_*`, docs/safety.md): 1 non-finite measurement, 2
+/// non-finite set-point, 3 non-finite command, 4 measurement out of range,
+/// 5 angle jump, 6 frozen sensor.
+pub const fn fault_code(fault: Option<Fault>) -> u8 {
+    match fault {
+        None => 0,
+        Some(Fault::NonFiniteMeasurement) => 1,
+        Some(Fault::NonFiniteSetpoint) => 2,
+        Some(Fault::NonFiniteCommand) => 3,
+        Some(Fault::MeasurementOutOfRange) => 4,
+        Some(Fault::AngleJump) => 5,
+        Some(Fault::FrozenSensor) => 6,
+    }
 }
 
 /// A plant with its sensors, integrated at `plant_dt`.
@@ -106,6 +128,12 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
         &mut self.plant
     }
 
+    /// The sensors, to inject a fault between runs (e.g. a reading that
+    /// dies from some tick on).
+    pub fn sensors_mut(&mut self) -> &mut S {
+        &mut self.sensors
+    }
+
     /// The plant step (s).
     pub fn plant_dt(&self) -> T {
         self.plant_dt
@@ -132,8 +160,8 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
         Ok(n.as_f64() as usize)
     }
 
-    /// The row layout of a run of `control` on `reference`: time, the
-    /// set-point, the plant's true signals, what the loop read, what it
+    /// The row layout of a run of `control` on `reference`: time and the
+    /// fault code ([`TICK`]), the set-point, the plant's true signals, what the loop read, what it
     /// commanded, what it reported.
     pub fn layout<L, R>(&self, _control: &L, _reference: &R) -> Layout
     where
@@ -142,7 +170,7 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
         R: Reference<T>,
     {
         Layout::new([
-            TIME,
+            TICK,
             R::SIGNALS,
             P::SIGNALS,
             <P::Readings as Recorded<T>>::SIGNALS,
@@ -219,6 +247,7 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
             let command = control.tick(r, &measured);
             if let Some(mut row) = trace.row_for_tick(k) {
                 row.push(T::lit(k as f64) * ts);
+                row.push(T::lit(f64::from(fault_code(control.fault()))));
                 R::record(&r, &mut row);
                 self.plant.record(state, &truth, &mut row);
                 measured.record(&mut row);
@@ -266,7 +295,7 @@ mod tests {
             .unwrap();
         const TICKS: usize = 2000;
         let layout = sim.layout(&control, &sp);
-        assert_eq!(layout.width(), 19);
+        assert_eq!(layout.width(), 20);
         let mut data = vec![T::zero(); layout.width() * Trace::<T>::rows_for(TICKS, every)];
         let mut trace = Trace::new(&mut data, layout, every).unwrap();
         sim.run(&mut control, &mut sp, &mut x, &mut trace, TICKS)
@@ -452,7 +481,7 @@ mod tests {
             sim.run(&mut control, &mut sp, &mut x, &mut trace, 4),
             Err(Error::BufferLength("trace"))
         );
-        let other = Layout::new([TIME, &[], &[], &[], &[], &[]]);
+        let other = Layout::new([crate::sim::trace::TIME, &[], &[], &[], &[], &[]]);
         let mut data = vec![0.0; 3];
         let mut trace = Trace::new(&mut data, other, 1).unwrap();
         assert_eq!(
