@@ -46,7 +46,7 @@ VALID: dict[str, Any] = {
     "mass_flow": [1e-3], "spool": [0.5], "coefficients": [1.0, -0.5], "joints": CHAIN.parameters(),
 }
 #: Where one entry point needs another valid value than the table's.
-VALID_FOR: dict[str, dict[str, Any]] = {"Rls.update": {"u": 0.5, "y": 0.1}}
+VALID_FOR: dict[str, dict[str, Any]] = {"Rls.update": {"u": 0.5, "y": 0.1}, "Fault": {"target": "angle", "kind": "nan"}}
 SKIP = {"simulate", "simulate_arm", "from_urdf", "PamError"}  # fuzzed with a run below / files / the error
 
 
