@@ -54,6 +54,14 @@ class Progress:
         elif self.shown and (self.done >= self.total or time.monotonic() - self._last_line >= self.PLAIN_INTERVAL):
             self._line()
 
+    def __call__(self, done: int, total: int) -> None:
+        """The kernel's ``progress(done, total)`` callback of a chunked run."""
+        if total != self.total:
+            self.total = total
+            if self._bar is not None:
+                self._bar.total = total
+        self.update(done - self.done)
+
     def _line(self) -> None:
         self._last_line = time.monotonic()
         print(f"{self.description}: {self.done}/{self.total} {self.unit}", file=sys.stderr, flush=True)

@@ -4,7 +4,7 @@ units control engineers read (degrees, bar)."""
 from __future__ import annotations
 
 import json
-import sys
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from pam import _pam
+from pam.progress import Progress
 
 FloatArray = NDArray[np.float64]
 
@@ -39,6 +40,9 @@ FAULT_CODES = {
     1: "non_finite_measurement", 2: "non_finite_setpoint", 3: "non_finite_command",
     4: "measurement_out_of_range", 5: "angle_jump", 6: "frozen_sensor",
 }
+#: A bar's total is the run's ticks; a duration the kernel will refuse
+#: (non-finite, beyond its tick bound) gets an empty bar instead.
+MAX_PROGRESS_TOTAL = 2**53
 #: Runs longer than this many ticks show a progress bar by default.
 PROGRESS_TICKS = 200_000
 
@@ -346,57 +350,27 @@ def simulate(
     with ``KeyboardInterrupt``."""
     ticks = duration / loop.ts if isinstance(duration, (int, float)) else 0.0
     show = progress if progress is not None else ticks > PROGRESS_TICKS
-    bar = _Bar(title) if show else None
-    try:
+    total = int(ticks) if math.isfinite(ticks) and 0 <= ticks < MAX_PROGRESS_TOTAL else 0
+    with Progress(total, title, show, unit="tick") as bar:
+        callback = bar if show else None
         if isinstance(plant, _pam.Arm):
             if not isinstance(loop, _pam.JointLoop) or not isinstance(setpoint, _pam.JointTrajectory):
                 raise _pam.PamError("an Arm runs under a JointLoop along a JointTrajectory")
             if faults or reset_at:
                 raise _pam.PamError("`faults` and `reset_at` are injected on the rig (pam.Rig) only, not yet on an arm")
-            raw = _pam.simulate_arm(plant, loop, setpoint, duration=duration, progress=bar, **options)
+            raw = _pam.simulate_arm(plant, loop, setpoint, duration=duration, progress=callback, **options)
         else:
             raw = _pam.simulate(
                 plant, loop, setpoint, duration=duration, faults=list(faults),  # type: ignore[arg-type]
-                reset_at=list(reset_at), progress=bar, **options,
+                reset_at=list(reset_at), progress=callback, **options,
             )
-    finally:
-        if bar is not None:
-            bar.close()
     fault = raw.pop("fault")
     windows = raw.pop("fault_windows", [])
     resets = tuple(raw.pop("reset_times", []))
-    extras = {key: raw.pop(key) for key in ("tip_mass_estimate", "calibration_samples") if key in raw}
+    extras: dict[str, Any] = {key: raw.pop(key) for key in ("tip_mass_estimate", "calibration_samples") if key in raw}
     injected = tuple(Injection(f, start, end) for f, (start, end) in zip(faults, windows))
     return Run(signals=raw, fault=fault, title=title, extras=extras, injected=injected, resets=resets)
 
-
-class _Bar:
-    """A progress bar on stderr for ``progress(done, ticks)`` callbacks:
-    tqdm's when it is installed, else one line rewritten in place."""
-
-    def __init__(self, title: str) -> None:
-        self.title = title
-        self.tqdm: Any = None
-        self.shown = False
-        try:
-            from tqdm import tqdm  # type: ignore[import-untyped]
-        except ImportError:
-            return
-        self.tqdm = tqdm(desc=title, unit="tick", file=sys.stderr)
-
-    def __call__(self, done: int, ticks: int) -> None:
-        if self.tqdm is not None:
-            self.tqdm.total = ticks
-            self.tqdm.update(done - self.tqdm.n)
-            return
-        self.shown = True
-        print(f"\r{self.title}: {100 * done // ticks:3d} % ({done}/{ticks} ticks)", end="", file=sys.stderr, flush=True)
-
-    def close(self) -> None:
-        if self.tqdm is not None:
-            self.tqdm.close()
-        elif self.shown:
-            print(file=sys.stderr, flush=True)
 
 
 def load_run(path: str | Path) -> Run:
