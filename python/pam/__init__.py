@@ -55,6 +55,9 @@ from pam._pam import (
     valve_command_for_flow,
     valve_mass_flow,
 )
+import inspect as _inspect
+import reprlib as _reprlib
+
 from pam import arms, scenarios, seed000, seed002_muscle, seed003, urdf
 from pam.run import Run, StepMetrics, load_run, simulate
 
@@ -114,3 +117,42 @@ __all__ = [
     "valve_command_for_flow",
     "valve_mass_flow",
 ]
+
+
+def _restore(build, config):
+    """Rebuilds a pam object from its builder and ``config()`` (``__reduce__``)."""
+    return build(**config)
+
+
+class _Short(_reprlib.Repr):
+    """Long lists, dicts and arrays shortened; nested pam objects in full."""
+
+    def repr_ndarray(self, x, level):
+        return repr(x) if x.size <= 6 else f"array(shape={x.shape})"
+
+
+_SHORT = _Short()
+_SHORT.maxlist = _SHORT.maxtuple = 4
+_SHORT.maxdict, _SHORT.maxstring, _SHORT.maxother, _SHORT.maxlevel = 12, 60, 400, 4
+
+
+def _same(value, default):
+    try:
+        return bool(value == default) or (
+            isinstance(value, (list, tuple)) and isinstance(default, (list, tuple)) and list(value) == list(default)
+        )
+    except ValueError:  # an array compared element-wise
+        return False
+
+
+def _repr(obj):
+    """``Builder(keyword=value, ...)``, non-default keywords only, long containers shortened."""
+    build, config = obj.__reduce__()[1]
+    try:
+        defaults = {n: p.default for n, p in _inspect.signature(build).parameters.items()}
+    except ValueError:
+        defaults = {}
+    name = build.__name__ if isinstance(build, type) else f"{type(obj).__name__}.{build.__name__}"
+    shown = ", ".join(f"{k}={_SHORT.repr(v)}" for k, v in config.items() if not _same(v, defaults.get(k, _inspect.Parameter.empty)))
+    fault = getattr(obj, "fault", None)
+    return f"{name}({shown})" + (f" [fault: {fault}]" if isinstance(fault, str) else "")

@@ -68,6 +68,51 @@ pub(crate) fn exactly<const K: usize>(
         .map_err(|_| bad(parameter, &format!("must hold {K} numbers (got {n})")))
 }
 
+/// Item `index` of the list argument `parameter`: a tuple of `K` entries
+/// laid out as `shape` (e.g. `"(time, target_deg)"`), or a `PamError`
+/// naming the keyword, the item and the shape.
+pub(crate) fn entries_at<'py, const K: usize>(
+    parameter: &'static str,
+    index: usize,
+    item: &Bound<'py, PyAny>,
+    shape: &str,
+) -> PyResult<[Bound<'py, PyAny>; K]> {
+    let wrong = |got: String| {
+        bad(
+            parameter,
+            &format!("item {index} must be {shape} (got {got})"),
+        )
+    };
+    let entries: Vec<Bound<'py, PyAny>> = item
+        .extract()
+        .map_err(|_| wrong(item.repr().map_or_else(|_| "?".into(), |r| r.to_string())))?;
+    let n = entries.len();
+    entries
+        .try_into()
+        .map_err(|_| wrong(format!("{n} entries, not {K}")))
+}
+
+/// Item `index` of the list argument `parameter` as `K` numbers (see
+/// [`entries_at`]).
+pub(crate) fn numbers_at<const K: usize>(
+    parameter: &'static str,
+    index: usize,
+    item: &Bound<'_, PyAny>,
+    shape: &str,
+) -> PyResult<[f64; K]> {
+    let entries = entries_at::<K>(parameter, index, item, shape)?;
+    let mut out = [0.0; K];
+    for (slot, e) in out.iter_mut().zip(entries) {
+        *slot = e.extract().map_err(|_| {
+            bad(
+                parameter,
+                &format!("item {index} must be {shape} of numbers"),
+            )
+        })?;
+    }
+    Ok(out)
+}
+
 /// A loop's safe state from its Python name (docs/safety.md).
 pub(crate) fn safe_state(name: &str) -> PyResult<SafeState> {
     match name {

@@ -18,6 +18,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{entries, floats, matrix3, number, required, vector3, whole};
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError};
 
 /// A chain of any supported length. One lives in each `Chain` object, never
@@ -575,20 +576,34 @@ fn parameters<'py, const N: usize>(
 /// A serial chain of 1 to 8 revolute/prismatic joints under gravity
 /// (`pam_core::dynamics::SerialChain`); see `docs/dynamics.md`.
 #[pyclass(name = "Chain", module = "pam._pam")]
-#[derive(Clone)]
 pub(crate) struct PyChain {
     pub(crate) inner: AnyChain,
+    built: Built,
+}
+
+impl PyChain {
+    /// A chain the kernel built (e.g. an arm's), its `config()` read back
+    /// from the validated table: a copy rebuilds it to rounding.
+    pub(crate) fn derived(py: Python<'_>, inner: AnyChain) -> PyResult<Self> {
+        let joints = dispatch!(&inner, c => parameters(py, c))?;
+        let gravity = dispatch!(&inner, c => c.gravity()).as_slice().to_vec();
+        let built = Built::new(kwargs!(py, joints, gravity))?;
+        Ok(Self { inner, built })
+    }
 }
 
 fn gravity_of(value: &Bound<'_, PyAny>) -> PyResult<Vector3<f64>> {
     vector3("gravity", value)
 }
 
-#[pymethods]
-impl PyChain {
+object_pymethods!(PyChain {
     #[new]
     #[pyo3(signature = (joints, *, gravity = None))]
-    fn new(joints: &Bound<'_, PyAny>, gravity: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        joints: &Bound<'_, PyAny>,
+        gravity: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
         let g = match gravity {
             Some(g) => gravity_of(g)?,
             None => Vector3::new(0.0, 0.0, -9.81),
@@ -604,6 +619,7 @@ impl PyChain {
             .collect::<PyResult<Vec<_>>>()?;
         Ok(Self {
             inner: build(specs, g)?,
+            built: Built::new(kwargs!(py, joints, gravity))?,
         })
     }
 
@@ -611,9 +627,10 @@ impl PyChain {
     /// (`pam_core::presets::seed003`; the shipped `seed003_7axis.urdf`
     /// holds the same numbers).
     #[staticmethod]
-    fn seed003() -> PyResult<Self> {
+    fn seed003(py: Python<'_>) -> PyResult<Self> {
         Ok(Self {
             inner: AnyChain::C7(seed003_chain().map_err(KernelError)?),
+            built: Built::by(Some("seed003"), kwargs!(py))?,
         })
     }
 
@@ -623,11 +640,16 @@ impl PyChain {
     #[staticmethod]
     #[pyo3(signature = (rows, *, convention = "standard", links, gravity = None))]
     fn from_dh(
+        py: Python<'_>,
         rows: &Bound<'_, PyAny>,
         convention: &str,
         links: &Bound<'_, PyAny>,
         gravity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
+        let built = Built::by(
+            Some("from_dh"),
+            kwargs!(py, rows, convention, links, gravity),
+        )?;
         let convention = match convention {
             "standard" => DhConvention::Standard,
             "modified" => DhConvention::Modified,
@@ -699,7 +721,7 @@ impl PyChain {
                 ))
             }
         };
-        Ok(Self { inner })
+        Ok(Self { inner, built })
     }
 
     /// A chain from a URDF file path or XML string, parsed on the Python
@@ -916,11 +938,7 @@ impl PyChain {
     ) -> PyResult<Bound<'py, PyAny>> {
         dispatch!(&self.inner, c => task_space(py, c, &q, &jacobian, false))
     }
-
-    fn __repr__(&self) -> String {
-        format!("Chain(dof={})", self.dof())
-    }
-}
+});
 
 fn point_or_origin<'py>(
     py: Python<'py>,

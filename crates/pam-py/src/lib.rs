@@ -9,12 +9,12 @@ use pam_core::pipeline::{Fault, Measurements};
 
 /// The `#[pymethods]` block of a loop class: its own methods (constructor,
 /// extras) plus those every loop shares, written once here: `ts`, `fault`,
-/// `report`, `step`, `preset_pressure_difference` and `reset`. The class
-/// keeps its kernel loop in `inner`.
+/// `report`, `step`, `preset_pressure_difference` and `reset`, and those
+/// every object shares (`objects::object_pymethods`). The class keeps its
+/// kernel loop in `inner` and its keywords in `built`.
 macro_rules! loop_pymethods {
     ($class:ty { $($own:tt)* }) => {
-        #[pyo3::pymethods]
-        impl $class {
+        $crate::objects::object_pymethods!($class {
             $($own)*
 
             /// Sample time (s).
@@ -68,7 +68,7 @@ macro_rules! loop_pymethods {
             fn reset(&mut self) {
                 pam_core::pipeline::Loop::reset(&mut self.inner);
             }
-        }
+        });
     };
 }
 
@@ -77,6 +77,7 @@ mod convert;
 mod dynamics;
 mod estimate;
 mod linear;
+mod objects;
 mod plant;
 mod sim;
 

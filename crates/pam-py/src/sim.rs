@@ -3,7 +3,8 @@
 use crate::control::cascade::PyCascadeLoop;
 use crate::control::interaction;
 use crate::control::joint::{AnyJointConfig, PyJointLoop};
-use crate::convert::{whole, MAX_TICKS};
+use crate::convert::{entries_at, numbers_at, whole, MAX_TICKS};
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::plant::arm::{AnyArm, PyArm};
 use crate::plant::PyRig;
 use crate::{bad, fault_name, KResult, KernelError, PA_PER_BAR};
@@ -36,13 +37,28 @@ const SETPOINT_CAPACITY: usize = 32;
 #[pyclass(name = "Setpoint", module = "pam._pam")]
 struct PySetpoint {
     inner: Setpoint<f64, SETPOINT_CAPACITY>,
+    built: Built,
 }
 
-#[pymethods]
-impl PySetpoint {
+object_pymethods!(PySetpoint {
     #[new]
-    #[pyo3(signature = (initial_deg, *, ts = 0.002, slope_deg_s = f64::INFINITY, steps = Vec::new()))]
-    fn new(initial_deg: f64, ts: f64, slope_deg_s: f64, steps: Vec<(f64, f64)>) -> PyResult<Self> {
+    #[pyo3(signature = (initial_deg, *, ts = 0.002, slope_deg_s = f64::INFINITY, steps = Vec::new()),
+        text_signature = "(initial_deg, *, ts=0.002, slope_deg_s=math.inf, steps=())")]
+    fn new(
+        py: Python<'_>,
+        initial_deg: f64,
+        ts: f64,
+        slope_deg_s: f64,
+        steps: Vec<Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let steps = steps
+            .iter()
+            .enumerate()
+            .map(|(i, item)| {
+                let [time, target] = numbers_at("steps", i, item, "(time, target_deg)")?;
+                Ok((time, target))
+            })
+            .collect::<PyResult<Vec<(f64, f64)>>>()?;
         let rename = |e: pam_core::Error| {
             KernelError(e.renamed(match e.parameter() {
                 "initial" => "initial_deg",
@@ -54,10 +70,13 @@ impl PySetpoint {
         let mut s = Setpoint::new(initial_deg.to_radians(), ts)
             .and_then(|s| s.with_slope(slope_deg_s.to_radians()))
             .map_err(rename)?;
-        for (time, target_deg) in steps {
+        for &(time, target_deg) in &steps {
             s = s.then_at(time, target_deg.to_radians()).map_err(rename)?;
         }
-        Ok(Self { inner: s })
+        Ok(Self {
+            inner: s,
+            built: Built::new(kwargs!(py, initial_deg, ts, slope_deg_s, steps))?,
+        })
     }
 
     /// The first `n` samples from time zero (degrees).
@@ -70,7 +89,7 @@ impl PySetpoint {
             .collect::<Vec<_>>()
             .into_pyarray(py))
     }
-}
+});
 
 /// A loop `simulate` can run on the rig: it starts bumplessly from a
 /// preset `dP`.
@@ -467,7 +486,6 @@ macro_rules! by_joint_count {
 /// `JointTrajectory.sampled` gives one sampled beforehand instead (e.g.
 /// from inverse kinematics of a task-space path), holding its last sample.
 #[pyclass(name = "JointTrajectory", module = "pam._pam")]
-#[derive(Clone)]
 pub(crate) struct PyJointTrajectory {
     start: Vec<f64>,
     ts: f64,
@@ -475,6 +493,7 @@ pub(crate) struct PyJointTrajectory {
     /// A sampled trajectory's rows, `3 N` numbers each: positions (rad),
     /// velocities (rad/s), accelerations (rad/s^2); empty for moves.
     samples: Vec<f64>,
+    built: Built,
 }
 
 impl PyJointTrajectory {
@@ -536,22 +555,45 @@ impl PyJointTrajectory {
     }
 }
 
-#[pymethods]
-impl PyJointTrajectory {
+object_pymethods!(PyJointTrajectory {
     #[new]
-    #[pyo3(signature = (start_deg, *, ts = 0.0005, moves = Vec::new()))]
-    fn new(start_deg: Vec<f64>, ts: f64, moves: Vec<(f64, f64, Vec<f64>)>) -> PyResult<Self> {
+    #[pyo3(signature = (start_deg, *, ts = 0.0005, moves = Vec::new()),
+        text_signature = "(start_deg, *, ts=0.0005, moves=())")]
+    fn new(
+        py: Python<'_>,
+        start_deg: Vec<f64>,
+        ts: f64,
+        moves: Vec<Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let shape = "(time, duration, target_deg)";
+        let moves = moves
+            .iter()
+            .enumerate()
+            .map(|(i, item)| {
+                let [time, duration, target] = entries_at("moves", i, item, shape)?;
+                let number = |v: Bound<'_, PyAny>| {
+                    v.extract::<f64>()
+                        .map_err(|_| bad("moves", &format!("item {i} must be {shape} of numbers")))
+                };
+                let target = target.extract::<Vec<f64>>().map_err(|_| {
+                    bad("moves", &format!("item {i} must be {shape}, target_deg numbers"))
+                })?;
+                Ok((number(time)?, number(duration)?, target))
+            })
+            .collect::<PyResult<Vec<(f64, f64, Vec<f64>)>>>()?;
         if moves.len() > TRAJECTORY_CAPACITY {
             return Err(bad(
                 "moves",
                 &format!("holds at most {TRAJECTORY_CAPACITY} moves"),
             ));
         }
+        let built = Built::new(kwargs!(py, start_deg, ts, moves))?;
         let t = Self {
             start: start_deg,
             ts,
             moves,
             samples: Vec::new(),
+            built,
         };
         // refuse a bad move where it was written, not at the simulation
         by_joint_count!(t.start.len(), "start_deg", N => t.build::<N>().map(|_| ()))?;
@@ -566,6 +608,7 @@ impl PyJointTrajectory {
     #[staticmethod]
     #[pyo3(signature = (position_deg, *, ts = 0.0005, velocity_deg_s = None, acceleration_deg_s2 = None))]
     fn sampled(
+        py: Python<'_>,
         position_deg: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
         ts: f64,
         velocity_deg_s: Option<PyArrayLikeDyn<'_, f64, AllowTypeChange>>,
@@ -638,11 +681,23 @@ impl PyJointTrajectory {
                 samples.extend(part.iter().skip(k * dof).take(dof).map(|x| x.to_radians()));
             }
         }
+        let built = Built::by(
+            Some("sampled"),
+            kwargs!(
+                py,
+                position_deg = position_deg.as_array().to_owned().into_pyarray(py),
+                ts,
+                velocity_deg_s = velocity_deg_s.map(|v| v.as_array().to_owned().into_pyarray(py)),
+                acceleration_deg_s2 =
+                    acceleration_deg_s2.map(|a| a.as_array().to_owned().into_pyarray(py)),
+            ),
+        )?;
         Ok(Self {
             start: position.iter().take(dof).copied().collect(),
             ts,
             moves: Vec::new(),
             samples,
+            built,
         })
     }
 
@@ -668,7 +723,7 @@ impl PyJointTrajectory {
         }
         PyArray2::from_vec2(py, &rows).map_err(|e| bad("n", &e.to_string()))
     }
-}
+});
 
 /// Options of an arm run (besides the arm, the loop and the trajectory).
 struct ArmRun {

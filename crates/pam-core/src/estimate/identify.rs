@@ -412,6 +412,13 @@ impl<T: Real, const P: usize, const H: usize> ArxRegressor<T, P, H> {
         self.structure
     }
 
+    /// The stored samples `(u, y)`, oldest first (at most `H`).
+    pub fn history(&self) -> impl Iterator<Item = (T, T)> + '_ {
+        (1..=self.count).rev().filter_map(move |age| {
+            Some((self.past(&self.past_u, age)?, self.past(&self.past_y, age)?))
+        })
+    }
+
     /// True once enough past samples are stored for a regressor.
     pub fn is_primed(&self) -> bool {
         self.count >= self.structure.depth()
@@ -1181,6 +1188,28 @@ impl<T: Real, const P: usize> Rls<T, P> {
     pub fn state(&self) -> &RlsState<T, P> {
         &self.state
     }
+    /// Continues from `state` (what [`Rls::state`] gave, e.g. for a copy
+    /// sent to another process). Refuses a non-finite entry
+    /// (`NonFinite("state")`), a negative `D` entry or a `lambda` outside
+    /// `(0, 1]` (`OutOfRange("state")`).
+    pub fn resume(&mut self, state: RlsState<T, P>) -> Result<(), Error> {
+        let entries = state
+            .theta
+            .iter()
+            .chain(state.u.iter())
+            .chain(state.d.iter());
+        if !(entries.copied().all(|x| x.is_finite()) && state.lambda.is_finite()) {
+            return Err(Error::NonFinite("state"));
+        }
+        if state.d.iter().any(|&d| d < T::zero())
+            || state.lambda <= T::zero()
+            || state.lambda > T::one()
+        {
+            return Err(Error::OutOfRange("state"));
+        }
+        self.state = state;
+        Ok(())
+    }
 }
 
 fn trace_ud<T: Real, const P: usize>(u: &SMatrix<T, P, P>, d: &SVector<T, P>, n: usize) -> T {
@@ -1248,6 +1277,22 @@ impl<T: Real, const P: usize, const H: usize> ArxRls<T, P, H> {
     /// The regressor builder.
     pub fn regressor(&self) -> &ArxRegressor<T, P, H> {
         &self.regressor
+    }
+    /// Continues from a saved estimator state and regressor history (what
+    /// [`Rls::state`] and [`ArxRegressor::history`] gave): a copy that goes
+    /// on exactly as the original would. Refuses what [`Rls::resume`]
+    /// refuses and a non-finite sample (`NonFinite("history")`), changing
+    /// nothing then.
+    pub fn resume(&mut self, state: RlsState<T, P>, history: &[(T, T)]) -> Result<(), Error> {
+        if !history.iter().all(|(u, y)| u.is_finite() && y.is_finite()) {
+            return Err(Error::NonFinite("history"));
+        }
+        self.rls.resume(state)?;
+        self.regressor.reset();
+        for &(u, y) in history {
+            self.regressor.push(u, y);
+        }
+        Ok(())
     }
     /// Empties the history and restarts the estimator at its initial model.
     pub fn reset(&mut self) {
@@ -1906,5 +1951,35 @@ mod tests {
             r.update(&phi, if k % 2 == 0 { 10.0 } else { -10.0 });
         }
         assert!((r.lambda() - 0.95).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_resumed_copy_goes_on_as_the_original() {
+        let (u, y) = table3_data(400, 0.002, 5);
+        let s = ArxStructure::SEED002;
+        let cfg = RlsConfig::<f64>::builder(7).build().unwrap();
+        let start = ArxModel::new(s, &SVector::zeros()).unwrap();
+        let mut original = ArxRls::<f64, 7, 5>::new(cfg, &start).unwrap();
+        for k in 0..200 {
+            original.update(u[k], y[k]);
+        }
+        let history: Vec<(f64, f64)> = original.regressor().history().collect();
+        assert_eq!(history.last(), Some(&(u[199], y[199])));
+        let mut copy = ArxRls::<f64, 7, 5>::new(cfg, &start).unwrap();
+        copy.resume(*original.rls().state(), &history).unwrap();
+        for k in 200..400 {
+            assert_eq!(original.update(u[k], y[k]), copy.update(u[k], y[k]));
+            assert_eq!(original.rls().state(), copy.rls().state());
+        }
+        let mut bad = *original.rls().state();
+        bad.lambda = f64::NAN;
+        assert_eq!(copy.resume(bad, &history), Err(Error::NonFinite("state")));
+        bad.lambda = 1.5;
+        assert_eq!(copy.resume(bad, &history), Err(Error::OutOfRange("state")));
+        let nan = [(f64::NAN, 0.0)];
+        assert_eq!(
+            copy.resume(*original.rls().state(), &nan),
+            Err(Error::NonFinite("history"))
+        );
     }
 }

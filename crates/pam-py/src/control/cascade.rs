@@ -1,6 +1,7 @@
 //! Bindings of the PID and seed 000's cascade position loop (Fig. 7).
 
 use crate::convert::*;
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
 use pam_core::control::cascade::{CascadeConfig, CascadePositionLoop};
@@ -12,15 +13,18 @@ use pyo3::prelude::*;
 #[pyclass(name = "Pid", module = "pam._pam")]
 struct PyPid {
     inner: Pid<f64>,
+    built: Built,
 }
 
-#[pymethods]
-impl PyPid {
+object_pymethods!(PyPid {
     #[new]
     #[pyo3(signature = (*, ts, kp, ki = 0.0, kd = 0.0, derivative_filter = 0.0, derivative_on = "measurement",
-        out_min = f64::NEG_INFINITY, out_max = f64::INFINITY, anti_windup = "clamping", tracking_gain = 1.0))]
+        out_min = f64::NEG_INFINITY, out_max = f64::INFINITY, anti_windup = "clamping", tracking_gain = 1.0),
+        text_signature = "(*, ts, kp, ki=0.0, kd=0.0, derivative_filter=0.0, derivative_on=\"measurement\", \
+        out_min=-math.inf, out_max=math.inf, anti_windup=\"clamping\", tracking_gain=1.0)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         ts: f64,
         kp: f64,
         ki: f64,
@@ -54,8 +58,22 @@ impl PyPid {
             .anti_windup(scheme)
             .build()
             .map_err(KernelError)?;
+        let built = Built::new(kwargs!(
+            py,
+            ts,
+            kp,
+            ki,
+            kd,
+            derivative_filter,
+            derivative_on,
+            out_min,
+            out_max,
+            anti_windup,
+            tracking_gain,
+        ))?;
         Ok(Self {
             inner: Pid::new(cfg),
+            built,
         })
     }
 
@@ -90,9 +108,16 @@ impl PyPid {
         Ok(self.inner.set_output(output).map_err(KernelError)?)
     }
 
-    /// Bumpless retune of any of the three gains.
+    /// Bumpless retune of any of the three gains (`config()` gives the
+    /// new ones).
     #[pyo3(signature = (*, kp = None, ki = None, kd = None))]
-    fn retune(&mut self, kp: Option<f64>, ki: Option<f64>, kd: Option<f64>) -> PyResult<()> {
+    fn retune(
+        &mut self,
+        py: Python<'_>,
+        kp: Option<f64>,
+        ki: Option<f64>,
+        kd: Option<f64>,
+    ) -> PyResult<()> {
         let c = *self.inner.config();
         let (lo, hi) = c.limits();
         let cfg = PidConfig::builder(c.ts())
@@ -108,6 +133,9 @@ impl PyPid {
             .build()
             .map_err(KernelError)?;
         self.inner.retune(cfg);
+        for (key, value) in [("kp", cfg.kp()), ("ki", cfg.ki()), ("kd", cfg.kd())] {
+            self.built.set(py, key, value)?;
+        }
         Ok(())
     }
 
@@ -124,13 +152,14 @@ impl PyPid {
     fn integral(&self) -> f64 {
         self.inner.state().integral
     }
-}
+});
 
 /// The seed 000 cascade position loop (Fig. 7), for stepping from Python.
 #[pyclass(name = "CascadeLoop", module = "pam._pam")]
 pub(crate) struct PyCascadeLoop {
     pub(crate) config: CascadeConfig<f64>,
     inner: CascadePositionLoop<f64>,
+    built: Built,
 }
 
 loop_pymethods!(PyCascadeLoop {
@@ -138,9 +167,14 @@ loop_pymethods!(PyCascadeLoop {
     #[pyo3(signature = (*, ts = 0.002, position_gains = vec![0.21, 1.2, 0.04], position_derivative_filter = 0.01,
         position_derivative_on = "error", pressure_gains = vec![4.0, 4.0], mean_pressure_bar = 3.0,
         max_pressure_bar = 6.0, null_voltage = 5.0, max_joint_speed = pam_core::pipeline::MAX_JOINT_SPEED,
-        frozen_time = pam_core::pipeline::FROZEN_TIME, safe_state = "hold_pressure"))]
+        frozen_time = pam_core::pipeline::FROZEN_TIME, safe_state = "hold_pressure"),
+        text_signature = "(*, ts=0.002, position_gains=[0.21, 1.2, 0.04], position_derivative_filter=0.01, \
+        position_derivative_on=\"error\", pressure_gains=[4.0, 4.0], mean_pressure_bar=3.0, \
+        max_pressure_bar=6.0, null_voltage=5.0, max_joint_speed=20.0, frozen_time=0.25, \
+        safe_state=\"hold_pressure\")")]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         ts: f64,
         position_gains: Vec<f64>,
         position_derivative_filter: f64,
@@ -153,6 +187,20 @@ loop_pymethods!(PyCascadeLoop {
         frozen_time: f64,
         safe_state: &str,
     ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(
+            py,
+            ts,
+            position_gains,
+            position_derivative_filter,
+            position_derivative_on,
+            pressure_gains,
+            mean_pressure_bar,
+            max_pressure_bar,
+            null_voltage,
+            max_joint_speed,
+            frozen_time,
+            safe_state,
+        ))?;
         let [kp, ki, kd] = exactly("position_gains", position_gains)?;
         let [pressure_kp, pressure_ki] = exactly("pressure_gains", pressure_gains)?;
         let config = CascadeConfig {
@@ -175,7 +223,11 @@ loop_pymethods!(PyCascadeLoop {
             safe_state: crate::convert::safe_state(safe_state)?,
         };
         let inner = config.build().map_err(KernelError)?;
-        Ok(Self { config, inner })
+        Ok(Self {
+            config,
+            inner,
+            built,
+        })
     }
 });
 

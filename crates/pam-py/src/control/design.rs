@@ -4,16 +4,20 @@
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1};
 use pam_core::control::adaptive::{AdaptiveConfig, Regressors};
 use pam_core::control::rst::{demand_filter, DesignOrder, RstConfig, RstController, RstLaw};
+use pam_core::estimate::identify::ArxModel;
 use pam_core::presets::seed002::Seed002Adaptive;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 use crate::convert::whole;
 use crate::linear::{coeffs, design_error, poly, with_integrator, N};
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError};
 
 /// Polynomial capacity of seed 002's adaptive loop (its `Seed002Adaptive` alias).
 const ADAPTIVE_N: usize = 12;
+/// Parameter capacity of seed 002's adaptive loop (its `Seed002Adaptive` alias).
+const ADAPTIVE_P: usize = 7;
 
 /// The design order; `np` up to `capacity - 1` (the polynomials'
 /// capacity holds `np + 1` coefficients).
@@ -35,15 +39,18 @@ fn order_from(order: &str, np: i128, capacity: usize) -> PyResult<DesignOrder> {
 #[pyclass(name = "RstController", module = "pam._pam")]
 struct PyRstController {
     inner: RstController<f64, N>,
+    built: Built,
 }
 
-#[pymethods]
-impl PyRstController {
+object_pymethods!(PyRstController {
     #[new]
     #[pyo3(signature = (a, b, t, *, ts, integrator = false, order = "minimum", np = 2,
-        demand_filter_hz = None, u_min = f64::NEG_INFINITY, u_max = f64::INFINITY))]
+        demand_filter_hz = None, u_min = f64::NEG_INFINITY, u_max = f64::INFINITY),
+        text_signature = "(a, b, t, *, ts, integrator=False, order=\"minimum\", np=2, demand_filter_hz=None, \
+        u_min=-math.inf, u_max=math.inf)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         a: PyArrayLike1<'_, f64, AllowTypeChange>,
         b: PyArrayLike1<'_, f64, AllowTypeChange>,
         t: PyArrayLike1<'_, f64, AllowTypeChange>,
@@ -56,6 +63,19 @@ impl PyRstController {
         u_max: f64,
     ) -> PyResult<Self> {
         let (a, b, t) = (poly("a", a)?, poly("b", b)?, poly("t", t)?);
+        let built = Built::new(kwargs!(
+            py,
+            a = a.coeffs().to_vec(),
+            b = b.coeffs().to_vec(),
+            t = t.coeffs().to_vec(),
+            ts,
+            integrator,
+            order,
+            np,
+            demand_filter_hz,
+            u_min,
+            u_max,
+        ))?;
         let order = order_from(order, np, N)?;
         let law = match demand_filter_hz {
             None => RstLaw::from_design(&a, &b, &t, order, integrator),
@@ -85,6 +105,7 @@ impl PyRstController {
             })?;
         Ok(Self {
             inner: RstController::new(config),
+            built,
         })
     }
 
@@ -134,20 +155,27 @@ impl PyRstController {
     fn reference_gain(&self) -> f64 {
         self.inner.config().law().reference_gain()
     }
-}
+});
 
 /// Seed 002's adaptive pole-placement loop: per sample read, command,
 /// update the ARX model (square-root RLS, variable forgetting), redesign.
+///
+/// A copy (pickle, `copy.deepcopy`) starts from the estimated model: its
+/// RLS at that estimate and its controller designed for it, but with a
+/// fresh covariance, filters and counters (the kernel loop has no way in
+/// for those), so it does not go on bit for bit as the original would.
 #[pyclass(name = "AdaptiveController", module = "pam._pam")]
 struct PyAdaptiveController {
     inner: Seed002Adaptive<f64>,
+    built: Built,
 }
 
 #[pymethods]
 impl PyAdaptiveController {
     #[new]
     #[pyo3(signature = (*, order = "high", np = 2, regressors = "high_pass"))]
-    fn new(order: &str, np: i128, regressors: &str) -> PyResult<Self> {
+    fn new(py: Python<'_>, order: &str, np: i128, regressors: &str) -> PyResult<Self> {
+        let built = Built::new(kwargs!(py, order, np, regressors))?;
         let base = AdaptiveConfig::<f64, ADAPTIVE_N>::seed002().map_err(KernelError)?;
         let regressors = match regressors {
             "high_pass" => Regressors::HighPass { pole: 0.9 },
@@ -163,7 +191,39 @@ impl PyAdaptiveController {
             .map_err(KernelError)?;
         let initial = pam_core::presets::seed002::seed002_model().map_err(KernelError)?;
         let inner = Seed002Adaptive::new(config, &initial).map_err(KernelError)?;
-        Ok(Self { inner })
+        Ok(Self { inner, built })
+    }
+
+    /// The keyword arguments that rebuild this controller's start, as given.
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.built.config(py)
+    }
+
+    /// Pickling and `copy.deepcopy`: the configuration and the estimated
+    /// model `theta` (`[a1.., b0.., d]`).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let this = slf.borrow();
+        let theta = this.inner.model().theta().as_slice().to_vec();
+        this.built.reduce(
+            slf.as_any(),
+            Some(theta.into_pyobject(slf.py())?.into_any()),
+        )
+    }
+
+    /// Restarts from the estimated model `theta` `__reduce__` saved.
+    fn __setstate__(&mut self, theta: Vec<f64>) -> PyResult<()> {
+        let structure = self.inner.model().structure();
+        let values: [f64; ADAPTIVE_P] = theta
+            .try_into()
+            .map_err(|_| bad("state", &format!("must hold {ADAPTIVE_P} parameters")))?;
+        let model = ArxModel::new(structure, &values.into())
+            .map_err(|e| KernelError(e.renamed("state")))?;
+        self.inner = Seed002Adaptive::new(*self.inner.config(), &model).map_err(KernelError)?;
+        Ok(())
+    }
+
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        crate::objects::repr(slf.as_any())
     }
 
     /// One 25 ms sample: reference and reading (V) in, duty cycle out.

@@ -3,8 +3,9 @@
 //! Conversion and forwarding only; SI arrays unless a keyword says `_deg`.
 
 use crate::control::cascade::PyCascadeLoop;
-use crate::convert::{exactly, whole};
+use crate::convert::{exactly, numbers_at, whole};
 use crate::estimate::estimator::*;
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError};
 use numpy::{IntoPyArray, PyArray1};
 use pam_core::control::cascade::CascadeConfig;
@@ -25,8 +26,19 @@ pub(crate) type HybridLoopF64 = HybridLoop<f64, Dmsp20<f64>, PulleyGeometry<f64>
 pub(crate) type ImpedanceLoopF64 = ImpedanceLoop<f64, Dmsp20<f64>, PulleyGeometry<f64>>;
 pub(crate) type CalibrationLoopF64 = CalibrationLoop<f64, Dmsp20<f64>, PulleyGeometry<f64>>;
 
-fn cascade_or_default(cascade: Option<PyRef<'_, PyCascadeLoop>>) -> CascadeConfig<f64> {
-    cascade.map_or_else(CascadeConfig::seed000, |c| c.config)
+/// The cascade's configuration (seed 000's by default), with `safe_state`
+/// in place of its own when given.
+fn cascade_or_default(
+    cascade: &Option<Bound<'_, PyCascadeLoop>>,
+    safe_state: Option<&str>,
+) -> PyResult<CascadeConfig<f64>> {
+    let mut config = cascade
+        .as_ref()
+        .map_or_else(CascadeConfig::seed000, |c| c.borrow().config);
+    if let Some(name) = safe_state {
+        config.safe_state = crate::convert::safe_state(name)?;
+    }
+    Ok(config)
 }
 
 /// Blend weights of the four schedule points for an impact at `angle_deg`
@@ -108,6 +120,7 @@ fn impedance_torque(
 pub(crate) struct PyHybridLoop {
     pub(crate) config: HybridConfig<f64, Dmsp20<f64>, PulleyGeometry<f64>>,
     inner: HybridLoopF64,
+    built: Built,
 }
 
 impl PyHybridLoop {
@@ -118,45 +131,57 @@ impl PyHybridLoop {
 
 loop_pymethods!(PyHybridLoop {
     #[new]
-    #[pyo3(signature = (*, estimator = None, cascade = None, force_setpoint = vec![(0.0, 30.0), (5.0, 50.0)],
-        force_slope = 100.0, force_schedule = None, force_derivative_filter = 0.05, retract_margin_deg = 1.0))]
+    #[pyo3(signature = (*, estimator = None, cascade = None, force_setpoint = None,
+        force_slope = 100.0, force_schedule = None, force_derivative_filter = 0.05, retract_margin_deg = 1.0,
+        safe_state = None),
+        text_signature = "(*, estimator=None, cascade=None, force_setpoint=[(0.0, 30.0), (5.0, 50.0)], \
+        force_slope=100.0, force_schedule=None, force_derivative_filter=0.05, retract_margin_deg=1.0, \
+        safe_state=None)")]
+    #[allow(clippy::too_many_arguments)]
     fn new(
-        estimator: Option<PyHybridEstimator>,
-        cascade: Option<PyRef<'_, PyCascadeLoop>>,
-        force_setpoint: Vec<(f64, f64)>,
+        py: Python<'_>,
+        estimator: Option<Bound<'_, PyHybridEstimator>>,
+        cascade: Option<Bound<'_, PyCascadeLoop>>,
+        force_setpoint: Option<Vec<Bound<'_, PyAny>>>,
         force_slope: f64,
         force_schedule: Option<Bound<'_, PyAny>>,
         force_derivative_filter: f64,
         retract_margin_deg: f64,
+        safe_state: Option<&str>,
     ) -> PyResult<Self> {
+        // seed 000's 30 N, then 50 N from 5 s: the signature's default
+        let force_setpoint = match force_setpoint {
+            None => vec![(0.0, 30.0), (5.0, 50.0)],
+            Some(items) => force_pairs(&items)?,
+        };
         let force_schedule = force_schedule
             .map(|rows| {
                 rows.extract::<Vec<ScheduleRow>>()
                     .map_err(|_| bad("force_schedule", "must have 4 rows (angle_deg, (kp, ki, kd))"))
             })
             .transpose()?;
-        let cascade = cascade_or_default(cascade);
+        let cascade_config = cascade_or_default(&cascade, safe_state)?;
         let mut config =
-            HybridConfig::seed000(estimator_or_default(estimator)?).map_err(KernelError)?;
-        config.cascade = cascade;
-        config.force.ts = cascade.ts;
+            HybridConfig::seed000(estimator_or_default(&estimator)?).map_err(KernelError)?;
+        config.cascade = cascade_config;
+        config.force.ts = cascade_config.ts;
         config.force.derivative_filter = force_derivative_filter;
-        config.force.output_limit = cascade.mean_pressure_bar;
-        if let Some(rows) = force_schedule {
+        config.force.output_limit = cascade_config.mean_pressure_bar;
+        if let Some(rows) = &force_schedule {
             if rows.len() != SCHEDULE_POINTS {
                 return Err(bad(
                     "force_schedule",
                     "must have 4 rows (angle_deg, (kp, ki, kd))",
                 ));
             }
-            for (point, (deg, gains)) in config.force.points.iter_mut().zip(rows) {
+            for (point, &(deg, gains)) in config.force.points.iter_mut().zip(rows) {
                 *point = SchedulePoint {
                     angle: deg.to_radians(),
                     gains,
                 };
             }
         }
-        config.force_setpoint = force_schedule_setpoint(&force_setpoint, cascade.ts)?;
+        config.force_setpoint = force_schedule_setpoint(&force_setpoint, cascade_config.ts)?;
         config.force_slope = force_slope;
         config.retract_margin = retract_margin_deg.to_radians();
         let inner = config.build().map_err(|e| {
@@ -165,20 +190,40 @@ loop_pymethods!(PyHybridLoop {
                 other => other,
             }))
         })?;
-        Ok(Self { config, inner })
+        let built = Built::new(kwargs!(
+            py,
+            estimator,
+            cascade,
+            force_setpoint,
+            force_slope,
+            force_schedule,
+            force_derivative_filter,
+            retract_margin_deg,
+            safe_state,
+        ))?;
+        Ok(Self {
+            config,
+            inner,
+            built,
+        })
     }
 
     /// Replaces the force set-point schedule, `(time s, force N)` pairs as
     /// in the constructor; its clock starts at the next tick, and the force
-    /// reference moves to it at `force_slope`. Later `simulate` runs use it
-    /// too.
-    fn set_force_setpoint(&mut self, force_setpoint: Vec<(f64, f64)>) -> PyResult<()> {
-        let schedule = force_schedule_setpoint(&force_setpoint, self.config.cascade.ts)?;
+    /// reference moves to it at `force_slope`. Later `simulate` runs and
+    /// `config()` use it too.
+    fn set_force_setpoint(
+        &mut self,
+        py: Python<'_>,
+        force_setpoint: Vec<Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let pairs = force_pairs(&force_setpoint)?;
+        let schedule = force_schedule_setpoint(&pairs, self.config.cascade.ts)?;
         self.inner
             .set_force_setpoint(schedule)
             .map_err(|e| KernelError(e.renamed("force_setpoint")))?;
         self.config.force_setpoint = schedule;
-        Ok(())
+        self.built.set(py, "force_setpoint", pairs)
     }
 
     /// `"position"` or `"force"`: the controller in charge.
@@ -190,6 +235,18 @@ loop_pymethods!(PyHybridLoop {
         }
     }
 });
+
+/// The `(time s, force N)` pairs of a `force_setpoint` argument.
+fn force_pairs(items: &[Bound<'_, PyAny>]) -> PyResult<Vec<(f64, f64)>> {
+    items
+        .iter()
+        .enumerate()
+        .map(|(i, item)| {
+            let [time, force] = numbers_at("force_setpoint", i, item, "(time, force)")?;
+            Ok((time, force))
+        })
+        .collect()
+}
 
 /// The force set-point schedule from `(time s, force N)` pairs; the first
 /// pair's force holds from time zero.
@@ -216,6 +273,7 @@ fn force_schedule_setpoint(steps: &[(f64, f64)], ts: f64) -> PyResult<Setpoint<f
 pub(crate) struct PyImpedanceLoop {
     pub(crate) config: ImpedanceConfig<f64, Dmsp20<f64>, PulleyGeometry<f64>>,
     inner: ImpedanceLoopF64,
+    built: Built,
 }
 
 impl PyImpedanceLoop {
@@ -227,20 +285,38 @@ impl PyImpedanceLoop {
 loop_pymethods!(PyImpedanceLoop {
     #[new]
     #[pyo3(signature = (*, estimator = None, cascade = None, stiffness = 3.1, damping = 0.0, inertia = 0.5,
-        torque_gains = vec![0.12, 0.6, 0.0024], torque_derivative_filter = 0.01, interaction_feedback = false))]
+        torque_gains = vec![0.12, 0.6, 0.0024], torque_derivative_filter = 0.01, interaction_feedback = false,
+        safe_state = None),
+        text_signature = "(*, estimator=None, cascade=None, stiffness=3.1, damping=0.0, inertia=0.5, \
+        torque_gains=[0.12, 0.6, 0.0024], torque_derivative_filter=0.01, interaction_feedback=False, \
+        safe_state=None)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        estimator: Option<PyHybridEstimator>,
-        cascade: Option<PyRef<'_, PyCascadeLoop>>,
+        py: Python<'_>,
+        estimator: Option<Bound<'_, PyHybridEstimator>>,
+        cascade: Option<Bound<'_, PyCascadeLoop>>,
         stiffness: f64,
         damping: f64,
         inertia: f64,
         torque_gains: Vec<f64>,
         torque_derivative_filter: f64,
         interaction_feedback: bool,
+        safe_state: Option<&str>,
     ) -> PyResult<Self> {
-        let mut config = ImpedanceConfig::seed000(estimator_or_default(estimator)?);
-        config.cascade = cascade_or_default(cascade);
+        let built = Built::new(kwargs!(
+            py,
+            estimator,
+            cascade,
+            stiffness,
+            damping,
+            inertia,
+            torque_gains,
+            torque_derivative_filter,
+            interaction_feedback,
+            safe_state,
+        ))?;
+        let mut config = ImpedanceConfig::seed000(estimator_or_default(&estimator)?);
+        config.cascade = cascade_or_default(&cascade, safe_state)?;
         config.impedance = Impedance {
             stiffness,
             damping,
@@ -256,7 +332,11 @@ loop_pymethods!(PyImpedanceLoop {
                 other => other,
             }))
         })?;
-        Ok(Self { config, inner })
+        Ok(Self {
+            config,
+            inner,
+            built,
+        })
     }
 });
 
@@ -265,6 +345,7 @@ loop_pymethods!(PyImpedanceLoop {
 #[pyclass(name = "CalibrationLoop", module = "pam._pam")]
 pub(crate) struct PyCalibrationLoop {
     pub(crate) config: CalibrationConfig<f64, Dmsp20<f64>, PulleyGeometry<f64>>,
+    built: Built,
 }
 
 impl PyCalibrationLoop {
@@ -273,25 +354,33 @@ impl PyCalibrationLoop {
     }
 }
 
-#[pymethods]
-impl PyCalibrationLoop {
+object_pymethods!(PyCalibrationLoop {
     #[new]
     #[pyo3(signature = (*, model = None, cascade = None, settle_time = 0.75, rest_velocity_deg_s = 0.5,
         min_samples = 250))]
     fn new(
-        model: Option<PyRigModel>,
-        cascade: Option<PyRef<'_, PyCascadeLoop>>,
+        py: Python<'_>,
+        model: Option<Bound<'_, PyRigModel>>,
+        cascade: Option<Bound<'_, PyCascadeLoop>>,
         settle_time: f64,
         rest_velocity_deg_s: f64,
         min_samples: i128,
     ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(
+            py,
+            model,
+            cascade,
+            settle_time,
+            rest_velocity_deg_s,
+            min_samples,
+        ))?;
         let min_samples = whole("min_samples", min_samples, 0, u32::MAX)?;
-        let model = match model {
-            Some(m) => m.inner,
+        let model = match &model {
+            Some(m) => m.get().inner,
             None => default_model()?,
         };
         let mut config = CalibrationConfig::seed000(model);
-        config.cascade = cascade_or_default(cascade);
+        config.cascade = cascade_or_default(&cascade, None)?;
         config.differentiator.ts = config.cascade.ts;
         config.settle_time = settle_time;
         config.rest_velocity = rest_velocity_deg_s.to_radians();
@@ -302,7 +391,7 @@ impl PyCalibrationLoop {
                 other => other,
             }))
         })?;
-        Ok(Self { config })
+        Ok(Self { config, built })
     }
 
     /// Sample time (s).
@@ -310,7 +399,7 @@ impl PyCalibrationLoop {
     fn ts(&self) -> f64 {
         self.config.cascade.ts
     }
-}
+});
 
 /// Registers this module's functions and classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -16,6 +16,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{values, vector3};
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::plant::arm::{angles, arm_dispatch, AnyArm, PyArm};
 use crate::{bad, fault_name, KernelError, PA_PER_BAR};
 
@@ -273,17 +274,18 @@ fn step<'py, const N: usize>(
 pub(crate) struct PyJointLoop {
     pub(crate) config: AnyJointConfig,
     inner: AnyJointLoop,
+    built: Built,
 }
 
-#[pymethods]
-impl PyJointLoop {
+object_pymethods!(PyJointLoop {
     #[new]
     #[pyo3(signature = (arm, *, pose_deg, ts = 0.0005, feedforward = "none", gain_factor = 0.5,
         pressure = "pi", flatness_gain = 60.0, observer_gain = None, tool = None,
         co_contraction_bar = 3.0, observer_feedback = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        arm: PyRef<'_, PyArm>,
+        py: Python<'_>,
+        arm: &Bound<'_, PyArm>,
         pose_deg: &Bound<'_, PyAny>,
         ts: f64,
         feedforward: &str,
@@ -295,6 +297,21 @@ impl PyJointLoop {
         co_contraction_bar: f64,
         observer_feedback: Option<Vec<bool>>,
     ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(
+            py,
+            arm,
+            pose_deg,
+            ts,
+            feedforward,
+            gain_factor,
+            pressure,
+            flatness_gain,
+            observer_gain,
+            tool,
+            co_contraction_bar,
+            observer_feedback,
+        ))?;
+        let arm = arm.borrow();
         let observer_gain = match observer_gain {
             None => None,
             Some(g) => Some(match g.extract::<f64>() {
@@ -353,7 +370,11 @@ impl PyJointLoop {
             AnyJointConfig::J7(c) => AnyJointLoop::J7(c.build().map_err(KernelError)?),
             AnyJointConfig::J8(c) => AnyJointLoop::J8(c.build().map_err(KernelError)?),
         };
-        Ok(Self { config, inner })
+        Ok(Self {
+            config,
+            inner,
+            built,
+        })
     }
 
     /// Sample time (s).
@@ -483,20 +504,7 @@ impl PyJointLoop {
     fn reset(&mut self) {
         joint_dispatch!(AnyJointLoop, &mut self.inner, l => l.reset())
     }
-
-    fn __repr__(&self) -> String {
-        let observer = self
-            .observer_gain()
-            .map_or_else(|| "None".to_string(), |g| format!("{g:?}"));
-        format!(
-            "JointLoop(dof={}, ts={}, feedforward={:?}, pressure={:?}, observer_gain={observer})",
-            self.dof(),
-            self.ts(),
-            self.feedforward(),
-            self.pressure(),
-        )
-    }
-}
+});
 
 /// Registers `pam.JointLoop`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -1,8 +1,9 @@
 //! Bindings of the controllers (kernel `control`): the PID and the seed 000
 //! loops, the RST and adaptive pole-placement controllers.
 
-use pam_core::pipeline::Actuation;
+use pam_core::pipeline::{Actuation, MusclePair};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::PA_PER_BAR;
 
@@ -20,6 +21,45 @@ pub(crate) struct PyActuation {
 
 #[pymethods]
 impl PyActuation {
+    /// A command as a loop's `step` returns it (volts; bar, gauge).
+    #[new]
+    fn new(
+        valve_up: f64,
+        valve_down: f64,
+        pressure_ref_up_bar: f64,
+        pressure_ref_down_bar: f64,
+    ) -> Self {
+        Self {
+            inner: Actuation {
+                valve: MusclePair {
+                    up: valve_up,
+                    down: valve_down,
+                },
+                pressure_ref: MusclePair {
+                    up: pressure_ref_up_bar * PA_PER_BAR,
+                    down: pressure_ref_down_bar * PA_PER_BAR,
+                },
+            },
+        }
+    }
+
+    /// Pickling and `copy.deepcopy`: the four values.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let a = slf.get();
+        let values = (
+            a.valve_up(),
+            a.valve_down(),
+            a.pressure_ref_up_bar(),
+            a.pressure_ref_down_bar(),
+        );
+        PyTuple::new(
+            slf.py(),
+            [
+                slf.get_type().into_any(),
+                values.into_pyobject(slf.py())?.into_any(),
+            ],
+        )
+    }
     /// Upper valve command (V).
     #[getter]
     fn valve_up(&self) -> f64 {

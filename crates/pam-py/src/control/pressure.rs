@@ -4,6 +4,7 @@
 //! bar (gauge) as `pam.JointLoop`; converted here, the kernel sees SI.
 
 use crate::control::PyActuation;
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::plant::arm::PyArm;
 use crate::plant::muscle_pair::arm_muscle;
 use crate::plant::rig::pulley_pair_entries;
@@ -31,6 +32,7 @@ type Flatness = FlatnessPressure<f64, Dmsp20<f64>, PulleyGeometry<f64>>;
 pub(crate) struct PyFlatnessPressure {
     inner: Flatness,
     model: ArmMuscle<f64>,
+    built: Built,
 }
 
 /// The checked readings and references in SI.
@@ -67,18 +69,19 @@ fn inputs(
     })
 }
 
-#[pymethods]
-impl PyFlatnessPressure {
+object_pymethods!(PyFlatnessPressure {
     #[new]
     #[pyo3(signature = (arm, joint, *, gain = 60.0, reference_filter = 0.002, ts = 0.0005))]
     fn new(
-        arm: PyRef<'_, PyArm>,
+        py: Python<'_>,
+        arm: &Bound<'_, PyArm>,
         joint: i128,
         gain: f64,
         reference_filter: f64,
         ts: f64,
     ) -> PyResult<Self> {
-        let model = arm_muscle(&arm, joint)?;
+        let built = Built::new(kwargs!(py, arm, joint, gain, reference_filter, ts))?;
+        let model = arm_muscle(&arm.borrow(), joint)?;
         let config = FlatnessConfig {
             ts,
             gain,
@@ -90,7 +93,11 @@ impl PyFlatnessPressure {
                 other => other,
             }))
         })?;
-        Ok(Self { inner, model })
+        Ok(Self {
+            inner,
+            model,
+            built,
+        })
     }
 
     /// Sample time (s).
@@ -200,15 +207,7 @@ impl PyFlatnessPressure {
     fn reset(&mut self) {
         self.inner.reset();
     }
-
-    fn __repr__(&self) -> String {
-        let c = self.inner.config();
-        format!(
-            "FlatnessPressure(gain={}, reference_filter={}, ts={})",
-            c.gain, c.reference_filter, c.ts
-        )
-    }
-}
+});
 
 /// Registers `pam.FlatnessPressure`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

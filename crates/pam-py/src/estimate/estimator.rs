@@ -2,6 +2,7 @@
 //! (eq. 4-6, 15) and the hybrid estimator with its contact observer.
 
 use crate::convert::*;
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError};
 use numpy::ndarray::Zip;
 use numpy::{AllowTypeChange, IntoPyArray, PyArrayDyn, PyArrayLike1, PyArrayLikeDyn};
@@ -20,18 +21,18 @@ pub(crate) type Model = RigModel<f64, Dmsp20<f64>, PulleyGeometry<f64>>;
 /// believes in, the DMSP-20 static force model (no hysteresis) and the
 /// pulley geometry.
 #[pyclass(name = "RigModel", module = "pam._pam", frozen)]
-#[derive(Clone)]
 pub(crate) struct PyRigModel {
     pub(crate) inner: Model,
+    built: Built,
 }
 
-#[pymethods]
-impl PyRigModel {
+object_pymethods!(PyRigModel {
     #[new]
     #[pyo3(signature = (*, tip_mass = 3.0, lever = 0.367, friction = 0.5, plane = "vertical",
         arm_mass = 0.987, arm_length = 0.45, arm_width = 0.04))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         tip_mass: f64,
         lever: f64,
         friction: f64,
@@ -54,6 +55,16 @@ impl PyRigModel {
         let geometry = PulleyGeometry::seed000().map_err(KernelError)?;
         Ok(Self {
             inner: RigModel::new(arm, muscle, geometry, lever).map_err(KernelError)?,
+            built: Built::new(kwargs!(
+                py,
+                tip_mass,
+                lever,
+                friction,
+                plane,
+                arm_mass,
+                arm_length,
+                arm_width
+            ))?,
         })
     }
 
@@ -74,9 +85,12 @@ impl PyRigModel {
     }
 
     /// The same model with another tip mass (kg).
-    fn with_tip_mass(&self, tip_mass: f64) -> PyResult<Self> {
+    fn with_tip_mass(&self, py: Python<'_>, tip_mass: f64) -> PyResult<Self> {
+        let config = self.built.config(py)?;
+        config.set_item("tip_mass", tip_mass)?;
         Ok(Self {
             inner: self.inner.with_tip_mass(tip_mass).map_err(KernelError)?,
+            built: Built::new(config)?,
         })
     }
 
@@ -153,33 +167,24 @@ impl PyRigModel {
             .map_collect(|&a, &t| self.inner.tip_force(a, t))
             .into_pyarray(py))
     }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "RigModel(tip_mass={}, lever={}, inertia={:.5})",
-            self.tip_mass(),
-            self.lever(),
-            self.inertia()
-        )
-    }
-}
+});
 
 /// The hybrid torque estimator of seed 000 section 4 (configuration and a
 /// batch runner).
 #[pyclass(name = "HybridEstimator", module = "pam._pam", frozen)]
-#[derive(Clone)]
 pub(crate) struct PyHybridEstimator {
     pub(crate) config: HybridEstimatorConfig<f64, Dmsp20<f64>, PulleyGeometry<f64>>,
+    built: Built,
 }
 
-#[pymethods]
-impl PyHybridEstimator {
+object_pymethods!(PyHybridEstimator {
     #[new]
     #[pyo3(signature = (model = None, *, ts = 0.002, cutoff_hz = 10.0, damping = 1.0, enter_force = 15.0,
         leave_force = 8.0, enter_samples = 3, leave_samples = 50, blend_time = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
-        model: Option<PyRigModel>,
+        py: Python<'_>,
+        model: Option<Bound<'_, PyRigModel>>,
         ts: f64,
         cutoff_hz: f64,
         damping: f64,
@@ -189,12 +194,24 @@ impl PyHybridEstimator {
         leave_samples: i128,
         blend_time: f64,
     ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(
+            py,
+            model,
+            ts,
+            cutoff_hz,
+            damping,
+            enter_force,
+            leave_force,
+            enter_samples,
+            leave_samples,
+            blend_time,
+        ))?;
         let (enter_samples, leave_samples) = (
             whole("enter_samples", enter_samples, 1, u32::MAX)?,
             whole("leave_samples", leave_samples, 1, u32::MAX)?,
         );
-        let model = match model {
-            Some(m) => m.inner,
+        let model = match &model {
+            Some(m) => m.get().inner,
             None => default_model()?,
         };
         let config = HybridEstimatorConfig {
@@ -214,14 +231,15 @@ impl PyHybridEstimator {
         };
         // Validate now so a bad value is named at construction.
         HybridEstimator::new(config).map_err(KernelError)?;
-        Ok(Self { config })
+        Ok(Self { config, built })
     }
 
-    /// The model it estimates with.
+    /// The model it estimates with (`RigModel()` unless one was given).
     #[getter]
-    fn model(&self) -> PyRigModel {
-        PyRigModel {
-            inner: self.config.model,
+    fn model<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        match self.built.config(py)?.get_item("model")? {
+            Some(m) if !m.is_none() => Ok(m),
+            _ => py.get_type::<PyRigModel>().call0(),
         }
     }
 
@@ -302,17 +320,17 @@ impl PyHybridEstimator {
         }
         Ok(out)
     }
-}
+});
 
 pub(crate) fn default_model() -> PyResult<Model> {
     Ok(RigModel::seed000(3.0).map_err(KernelError)?)
 }
 
 pub(crate) fn estimator_or_default(
-    estimator: Option<PyHybridEstimator>,
+    estimator: &Option<Bound<'_, PyHybridEstimator>>,
 ) -> PyResult<HybridEstimatorConfig<f64, Dmsp20<f64>, PulleyGeometry<f64>>> {
     match estimator {
-        Some(e) => Ok(e.config),
+        Some(e) => Ok(e.get().config),
         None => Ok(HybridEstimatorConfig::seed000(default_model()?)),
     }
 }

@@ -2,14 +2,15 @@
 //! and square-root recursive least squares.
 
 use crate::convert::whole;
+use crate::objects::{kwargs, Built};
 use crate::{bad, KernelError};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLike1};
 use pam_core::estimate::identify::{
     identify_arx as kernel_identify_arx, ArxModel, ArxRls, ArxStructure, Forgetting, RlsConfig,
-    RlsOutcome,
+    RlsOutcome, RlsState,
 };
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 /// ARX parameter capacity (na + nb + offset).
 const PARAMS: usize = 12;
@@ -80,9 +81,14 @@ fn identify_arx<'py>(
 
 /// On-line ARX identification by square-root (UD) recursive least squares
 /// with seed 002's variable forgetting factor (or a constant one).
+///
+/// A copy (pickle, `copy.deepcopy`) carries the estimate: `theta`, the UD
+/// factors of the covariance, the forgetting factor and the regressor's
+/// history, so it goes on exactly as the original would.
 #[pyclass(name = "Rls", module = "pam._pam")]
 struct PyRls {
     inner: ArxRls<f64, PARAMS, HISTORY>,
+    built: Built,
 }
 
 #[pymethods]
@@ -91,6 +97,7 @@ impl PyRls {
     #[pyo3(signature = (*, na, nb, delay, offset = false, initial = None, p0 = 1e6, forgetting = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         na: i128,
         nb: i128,
         delay: i128,
@@ -99,6 +106,7 @@ impl PyRls {
         p0: f64,
         forgetting: Option<f64>,
     ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(py, na, nb, delay, offset, initial, p0, forgetting))?;
         let s = structure(na, nb, delay, offset)?;
         let theta0 = initial.unwrap_or_else(|| vec![0.0; s.n_params()]);
         if theta0.len() != s.n_params() {
@@ -134,7 +142,61 @@ impl PyRls {
             ),
             other => KernelError(other).into(),
         })?;
-        Ok(Self { inner })
+        Ok(Self { inner, built })
+    }
+
+    /// The keyword arguments that rebuild this estimator's start, as given.
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.built.config(py)
+    }
+
+    /// Pickling and `copy.deepcopy`: the configuration and the estimate.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyTuple>> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let s = this.inner.rls().state();
+        let state = PyDict::new(py);
+        state.set_item("theta", s.theta.as_slice().to_vec())?;
+        state.set_item("u", s.u.as_slice().to_vec())?;
+        state.set_item("d", s.d.as_slice().to_vec())?;
+        state.set_item("lambda", s.lambda)?;
+        let history: Vec<(f64, f64)> = this.inner.regressor().history().collect();
+        state.set_item("history", history)?;
+        this.built.reduce(slf.as_any(), Some(state.into_any()))
+    }
+
+    /// Continues from the estimate `__reduce__` saved.
+    fn __setstate__(&mut self, state: &Bound<'_, PyDict>) -> PyResult<()> {
+        let field = |key: &'static str| -> PyResult<Bound<'_, PyAny>> {
+            state
+                .get_item(key)?
+                .ok_or_else(|| bad("state", &format!("lacks {key:?}")))
+        };
+        let numbers = |key: &'static str, len: usize| -> PyResult<Vec<f64>> {
+            let v: Vec<f64> = field(key)?
+                .extract()
+                .map_err(|_| bad("state", &format!("{key:?} must be numbers")))?;
+            if v.len() == len {
+                Ok(v)
+            } else {
+                Err(bad("state", &format!("{key:?} must hold {len} numbers")))
+            }
+        };
+        let saved = RlsState {
+            theta: nalgebra::SVector::from_column_slice(&numbers("theta", PARAMS)?),
+            u: nalgebra::SMatrix::from_column_slice(&numbers("u", PARAMS * PARAMS)?),
+            d: nalgebra::SVector::from_column_slice(&numbers("d", PARAMS)?),
+            lambda: field("lambda")?.extract()?,
+        };
+        let history: Vec<(f64, f64)> = field("history")?.extract()?;
+        self.inner
+            .resume(saved, &history)
+            .map_err(|e| KernelError(e.renamed("state")))?;
+        Ok(())
+    }
+
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        crate::objects::repr(slf.as_any())
     }
 
     /// One sample: `y(k)` and the `u(k)` computed from it. Returns

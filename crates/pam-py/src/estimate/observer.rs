@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 
 use crate::convert::{floats, vector3};
 use crate::dynamics::{link_index, AnyChain, PyChain};
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError};
 
 /// An observer of any supported length.
@@ -110,14 +111,15 @@ fn to_py<'py, const N: usize>(py: Python<'py>, v: &SVector<f64, N>) -> Bound<'py
 pub(crate) struct PyDisturbanceObserver {
     inner: AnyObserver,
     ts: f64,
+    built: Built,
 }
 
-#[pymethods]
-impl PyDisturbanceObserver {
+object_pymethods!(PyDisturbanceObserver {
     #[new]
     #[pyo3(signature = (chain, *, gains = None, ts = 0.0005, cutoff_hz = 30.0, damping = 1.0, friction = None))]
     fn new(
-        chain: PyRef<'_, PyChain>,
+        py: Python<'_>,
+        chain: &Bound<'_, PyChain>,
         gains: Option<&Bound<'_, PyAny>>,
         ts: f64,
         cutoff_hz: f64,
@@ -129,7 +131,8 @@ impl PyDisturbanceObserver {
             cutoff_hz,
             damping,
         };
-        let inner = match &chain.inner {
+        let built = Built::new(kwargs!(py, chain, gains, ts, cutoff_hz, damping, friction))?;
+        let inner = match &chain.borrow().inner {
             AnyChain::C1(c) => AnyObserver::O1(build(c, gains, d, friction)?),
             AnyChain::C2(c) => AnyObserver::O2(build(c, gains, d, friction)?),
             AnyChain::C3(c) => AnyObserver::O3(build(c, gains, d, friction)?),
@@ -139,7 +142,7 @@ impl PyDisturbanceObserver {
             AnyChain::C7(c) => AnyObserver::O7(build(c, gains, d, friction)?),
             AnyChain::C8(c) => AnyObserver::O8(build(c, gains, d, friction)?),
         };
-        Ok(Self { inner, ts })
+        Ok(Self { inner, ts, built })
     }
 
     /// Number of joints.
@@ -207,11 +210,7 @@ impl PyDisturbanceObserver {
     fn reset(&mut self) {
         observer_dispatch!(&mut self.inner, o => o.reset())
     }
-
-    fn __repr__(&self) -> String {
-        format!("DisturbanceObserver(dof={}, ts={})", self.dof(), self.ts)
-    }
-}
+});
 
 /// [`DisturbanceObserver::tool_force`] with the Python arguments checked.
 fn force<const N: usize>(

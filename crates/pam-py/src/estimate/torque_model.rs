@@ -5,8 +5,9 @@
 //! holds an enum over [`POINTS`].
 
 use crate::convert::{elementwise3, owned_finite, same_shape};
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError, PA_PER_BAR};
-use numpy::{AllowTypeChange, PyArrayDyn, PyArrayLikeDyn};
+use numpy::{AllowTypeChange, IntoPyArray, PyArrayDyn, PyArrayLikeDyn};
 use pam_core::estimate::torque_model::{CalibratedTorque, TorqueSample};
 use pam_core::Error;
 use pyo3::prelude::*;
@@ -44,12 +45,14 @@ macro_rules! calibrated_dispatch {
 /// p_down, Q)`: at `points` grid angles evenly spread over `min..max` a
 /// hat-weighted local-linear least-squares fit over the samples within one
 /// grid spacing; linear between the grid angles, held outside. Build it
-/// with `CalibratedTorque.fit`.
+/// with `CalibratedTorque.fit`; its `config()` is that call's arguments
+/// (the samples), and a copy fits them again (bit for bit the same model).
 #[pyclass(name = "CalibratedTorque", module = "pam._pam", frozen)]
 pub(crate) struct PyCalibratedTorque {
     inner: AnyCalibrated,
     range_deg: (f64, f64),
     points: usize,
+    built: Built,
 }
 
 fn fit_k<const K: usize>(
@@ -60,8 +63,7 @@ fn fit_k<const K: usize>(
     CalibratedTorque::fit(min, max, samples.iter().copied())
 }
 
-#[pymethods]
-impl PyCalibratedTorque {
+object_pymethods!(PyCalibratedTorque {
     /// Fits the model on `min_deg..max_deg` to the samples: arrays of one
     /// shape of angles (deg), gauge pressures (bar) and torques (N m).
     /// `points` (5, 9, 13, 17, 25 or 33) grid angles. Each grid angle needs
@@ -72,6 +74,7 @@ impl PyCalibratedTorque {
     #[pyo3(signature = (min_deg, max_deg, angle_deg, pressure_up_bar, pressure_down_bar, torque, *, points = 13))]
     #[allow(clippy::too_many_arguments)]
     fn fit(
+        py: Python<'_>,
         min_deg: f64,
         max_deg: f64,
         angle_deg: PyArrayLikeDyn<'_, f64, AllowTypeChange>,
@@ -125,10 +128,24 @@ impl PyCalibratedTorque {
             Error::OutOfRange("min") => bad("min_deg", "must be below max_deg"),
             other => KernelError(other).into(),
         })?;
+        let built = Built::by(
+            Some("fit"),
+            kwargs!(
+                py,
+                min_deg,
+                max_deg,
+                angle_deg = q.into_pyarray(py),
+                pressure_up_bar = up.into_pyarray(py),
+                pressure_down_bar = down.into_pyarray(py),
+                torque = tau.into_pyarray(py),
+                points,
+            ),
+        )?;
         Ok(Self {
             inner,
             range_deg: (min_deg, max_deg),
             points: points as usize,
+            built,
         })
     }
 
@@ -169,14 +186,7 @@ impl PyCalibratedTorque {
             |q, up, down| calibrated_dispatch!(&self.inner, m => m.torque(q.to_radians(), up * PA_PER_BAR, down * PA_PER_BAR)),
         )
     }
-
-    fn __repr__(&self) -> String {
-        format!(
-            "CalibratedTorque(points={}, range_deg=({}, {}))",
-            self.points, self.range_deg.0, self.range_deg.1
-        )
-    }
-}
+});
 
 /// Registers `pam.CalibratedTorque`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -20,6 +20,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::convert::{entries, floats, number, vector3, whole};
 use crate::dynamics::{AnyChain, PyChain};
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError, PA_PER_BAR};
 
 /// An arm state `(6, N)` and the per-joint hold values `(N,)`.
@@ -272,17 +273,17 @@ fn state_of<const N: usize>(value: &Bound<'_, PyAny>) -> PyResult<ArmState<f64, 
 /// `sites`: up to three force/torque sensor sites `(link, (x, y, z))`
 /// (link frame, m); site 0 is the tool by convention.
 #[pyclass(name = "Arm", module = "pam._pam")]
-#[derive(Clone)]
 pub(crate) struct PyArm {
     pub(crate) inner: AnyArm,
+    built: Built,
 }
 
-#[pymethods]
-impl PyArm {
+object_pymethods!(PyArm {
     #[new]
     #[pyo3(signature = (chain, joints, *, sites = None))]
     fn new(
-        chain: PyRef<'_, PyChain>,
+        py: Python<'_>,
+        chain: &Bound<'_, PyChain>,
         joints: &Bound<'_, PyAny>,
         sites: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
@@ -312,7 +313,8 @@ impl PyArm {
                 *slot = Some(ForceSite { link, point });
             }
         }
-        let inner = match &chain.inner {
+        let built = Built::new(kwargs!(py, chain, joints, sites))?;
+        let inner = match &chain.borrow().inner {
             AnyChain::C1(c) => AnyArm::A1(build_arm(c, parsed, table)?),
             AnyChain::C2(c) => AnyArm::A2(build_arm(c, parsed, table)?),
             AnyChain::C3(c) => AnyArm::A3(build_arm(c, parsed, table)?),
@@ -322,16 +324,17 @@ impl PyArm {
             AnyChain::C7(c) => AnyArm::A7(build_arm(c, parsed, table)?),
             AnyChain::C8(c) => AnyArm::A8(build_arm(c, parsed, table)?),
         };
-        Ok(Self { inner })
+        Ok(Self { inner, built })
     }
 
     /// The seed 003 7-axis arm as the kernel's preset builds it
     /// (`pam_core::presets::seed003`: joints 1, 2, 4, 6, 7 muscle pairs,
     /// 3 and 5 motors, a force/torque sensor at the tool).
     #[staticmethod]
-    fn seed003() -> PyResult<Self> {
+    fn seed003(py: Python<'_>) -> PyResult<Self> {
         Ok(Self {
             inner: AnyArm::A7(seed003_arm().map_err(KernelError)?),
+            built: Built::by(Some("seed003"), kwargs!(py))?,
         })
     }
 
@@ -341,9 +344,10 @@ impl PyArm {
     /// on a horizontal axis, horizontal at 0 deg, driven by a 400 mm muscle
     /// pair on a 50 mm pulley (+/- 45.8 deg), a force site at its end (0.5 m).
     #[staticmethod]
-    fn seed003_rig() -> PyResult<Self> {
+    fn seed003_rig(py: Python<'_>) -> PyResult<Self> {
         Ok(Self {
             inner: AnyArm::A1(seed003_rig().map_err(KernelError)?),
+            built: Built::by(Some("seed003_rig"), kwargs!(py))?,
         })
     }
 
@@ -366,7 +370,7 @@ impl PyArm {
 
     /// The chain.
     #[getter]
-    fn chain(&self) -> PyChain {
+    fn chain(&self, py: Python<'_>) -> PyResult<PyChain> {
         let inner = match &self.inner {
             AnyArm::A1(a) => AnyChain::C1(*a.chain()),
             AnyArm::A2(a) => AnyChain::C2(*a.chain()),
@@ -377,7 +381,7 @@ impl PyArm {
             AnyArm::A7(a) => AnyChain::C7(*a.chain()),
             AnyArm::A8(a) => AnyChain::C8(*a.chain()),
         };
-        PyChain { inner }
+        PyChain::derived(py, inner)
     }
 
     /// `"muscle"`, `"motor"` or `"passive"` per joint.
@@ -499,11 +503,7 @@ impl PyArm {
         let w = Wrench::from_row_slice(&floats("wrench", wrench, &[6])?);
         arm_dispatch!(&mut self.inner, a => Ok(a.set_external_wrench(site, w).map_err(KernelError)?))
     }
-
-    fn __repr__(&self) -> String {
-        format!("Arm(dof={}, joints={:?})", self.dof(), self.joint_kinds())
-    }
-}
+});
 
 /// Registers `pam.Arm`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

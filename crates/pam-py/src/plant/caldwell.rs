@@ -4,6 +4,7 @@
 //! lengths m, areas m^2, volumes m^3, pressures gauge bar, forces N.
 
 use crate::convert::owned_finite;
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{KernelError, PA_PER_BAR};
 use numpy::{AllowTypeChange, IntoPyArray, PyArrayDyn, PyArrayLikeDyn};
 use pam_core::plant::caldwell::CaldwellMuscle;
@@ -18,6 +19,7 @@ use pyo3::types::PyDict;
 #[pyclass(name = "CaldwellMuscle", module = "pam._pam", frozen)]
 struct PyCaldwellMuscle {
     inner: CaldwellMuscle<f64>,
+    built: Built,
 }
 
 /// One of the braid's functions of the interweave angle (rad).
@@ -33,12 +35,12 @@ fn map<'py>(
     Ok(owned_finite(name, x)?.mapv(f).into_pyarray(py))
 }
 
-#[pymethods]
-impl PyCaldwellMuscle {
+object_pymethods!(PyCaldwellMuscle {
     #[new]
-    fn new() -> PyResult<Self> {
+    fn new(py: Python<'_>) -> PyResult<Self> {
         Ok(Self {
             inner: CaldwellMuscle::seed002().map_err(KernelError)?,
+            built: Built::new(kwargs!(py))?,
         })
     }
 
@@ -129,18 +131,7 @@ impl PyCaldwellMuscle {
         let p = pam_core::error::finite("pressure_bar", pressure_bar).map_err(KernelError)?;
         map(py, "q", q, |q| self.inner.force(p * PA_PER_BAR, q))
     }
-
-    fn __repr__(&self) -> String {
-        let p = self.inner.params();
-        format!(
-            "CaldwellMuscle(h={:.1} mm, f={:.1} mm, rest_length={:.0} mm, efficiency={})",
-            p.helical_length * 1e3,
-            p.diametric_parameter * 1e3,
-            p.rest_length * 1e3,
-            p.efficiency
-        )
-    }
-}
+});
 
 /// Registers the class.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

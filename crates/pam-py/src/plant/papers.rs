@@ -10,6 +10,7 @@ use pam_core::presets::seed002::Seed002Arx;
 use pyo3::prelude::*;
 
 use crate::convert::{whole, MAX_TICKS};
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError};
 
 const PA_PER_KPA: f64 = 1e3;
@@ -24,13 +25,20 @@ enum Arx {
 #[pyclass(name = "ArxPlant", module = "pam._pam")]
 struct PyArxPlant {
     inner: Arx,
+    built: Built,
 }
 
-#[pymethods]
-impl PyArxPlant {
+object_pymethods!(PyArxPlant {
     #[new]
     #[pyo3(signature = (model, *, equation_noise = 0.0, measurement_noise = 0.0, seed = 1))]
-    fn new(model: &str, equation_noise: f64, measurement_noise: f64, seed: i128) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        model: &str,
+        equation_noise: f64,
+        measurement_noise: f64,
+        seed: i128,
+    ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(py, model, equation_noise, measurement_noise, seed))?;
         let seed = whole("seed", seed, 0, u64::MAX)?;
         let noise = ArxNoise {
             equation_std: equation_noise,
@@ -49,7 +57,7 @@ impl PyArxPlant {
             "seed002" => Arx::Seed002(Seed002Arx::seed002(noise).map_err(rename)?),
             _ => return Err(bad("model", "must be 'seed001' or 'seed002'")),
         };
-        Ok(Self { inner })
+        Ok(Self { inner, built })
     }
 
     /// Applies `u(k)`; returns the reading `y(k + 1)`.
@@ -94,20 +102,27 @@ impl PyArxPlant {
             Arx::Seed002(p) => p.reset(),
         }
     }
-}
+});
 
 /// Seed 002's elbow: five Caldwell muscles in parallel on a PWM on/off
 /// valve (25 ms period), position sensor in volts.
 #[pyclass(name = "PwmElbow", module = "pam._pam")]
 struct PyPwmElbow {
     inner: PwmElbowSim<f64>,
+    built: Built,
 }
 
-#[pymethods]
-impl PyPwmElbow {
+object_pymethods!(PyPwmElbow {
     #[new]
     #[pyo3(signature = (*, supply_kpa = 200.0, load = 0.0, sensor_noise = 0.0, seed = 1))]
-    fn new(supply_kpa: f64, load: f64, sensor_noise: f64, seed: i128) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        supply_kpa: f64,
+        load: f64,
+        sensor_noise: f64,
+        seed: i128,
+    ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(py, supply_kpa, load, sensor_noise, seed))?;
         let seed = whole("seed", seed, 0, u64::MAX)?;
         let inner = PwmElbowSim::seed002(supply_kpa * PA_PER_KPA, load)
             .and_then(|s| s.with_sensor_noise(sensor_noise, seed))
@@ -118,7 +133,7 @@ impl PyPwmElbow {
                     other => other,
                 }))
             })?;
-        Ok(Self { inner })
+        Ok(Self { inner, built })
     }
 
     /// One 25 ms period at `duty` (0..1); returns the sensor reading (V).
@@ -135,20 +150,22 @@ impl PyPwmElbow {
         Ok(self.inner.settle(duty, settle_periods, average_periods))
     }
 
-    /// Changes the supply pressure (kPa gauge) without touching the state.
-    fn set_supply_kpa(&mut self, supply_kpa: f64) -> PyResult<()> {
-        Ok(self
-            .inner
+    /// Changes the supply pressure (kPa gauge) without touching the state
+    /// (`config()` gives the new one).
+    fn set_supply_kpa(&mut self, py: Python<'_>, supply_kpa: f64) -> PyResult<()> {
+        self.inner
             .set_supply_gauge(supply_kpa * PA_PER_KPA)
-            .map_err(|e| KernelError(e.renamed("supply_kpa")))?)
+            .map_err(|e| KernelError(e.renamed("supply_kpa")))?;
+        self.built.set(py, "supply_kpa", supply_kpa)
     }
 
-    /// Adds or removes the load (kg) without touching the state.
-    fn set_load(&mut self, load: f64) -> PyResult<()> {
-        Ok(self
-            .inner
+    /// Adds or removes the load (kg) without touching the state
+    /// (`config()` gives the new one).
+    fn set_load(&mut self, py: Python<'_>, load: f64) -> PyResult<()> {
+        self.inner
             .set_load(load)
-            .map_err(|e| KernelError(e.renamed("load")))?)
+            .map_err(|e| KernelError(e.renamed("load")))?;
+        self.built.set(py, "load", load)
     }
 
     /// Back to rest.
@@ -161,20 +178,26 @@ impl PyPwmElbow {
     fn volts(&self) -> f64 {
         self.inner.true_volts()
     }
-}
+});
 
 /// Seed 001's joint 3 (cylinder-driven, sampled at 10 ms), with or without
 /// the linearising compensation of Fig. 5.
 #[pyclass(name = "Joint001", module = "pam._pam")]
 struct PyJoint001 {
     inner: Joint001Sampled<f64>,
+    built: Built,
 }
 
-#[pymethods]
-impl PyJoint001 {
+object_pymethods!(PyJoint001 {
     #[new]
     #[pyo3(signature = (*, linearising = true, measurement_noise = 0.0, seed = 1))]
-    fn new(linearising: bool, measurement_noise: f64, seed: i128) -> PyResult<Self> {
+    fn new(
+        py: Python<'_>,
+        linearising: bool,
+        measurement_noise: f64,
+        seed: i128,
+    ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(py, linearising, measurement_noise, seed))?;
         let seed = whole("seed", seed, 0, u64::MAX)?;
         let mode = if linearising {
             Compensation::Linearising
@@ -184,7 +207,7 @@ impl PyJoint001 {
         let inner = Joint001Sampled::seed001(mode)
             .and_then(|j| j.with_measurement_noise(measurement_noise, seed))
             .map_err(|e| KernelError(e.renamed("measurement_noise")))?;
-        Ok(Self { inner })
+        Ok(Self { inner, built })
     }
 
     /// Applies the controller output `u` (V) for one sample; returns the
@@ -217,7 +240,7 @@ impl PyJoint001 {
     fn angle(&self) -> f64 {
         self.inner.output()
     }
-}
+});
 
 /// Registers this module's classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -2,6 +2,7 @@
 //! (eq. 2-3, volume), the ISO 6358 valve orifice and the 1-DoF rig.
 
 use crate::convert::*;
+use crate::objects::{kwargs, object_pymethods, Built};
 use crate::{bad, KernelError, PA_PER_BAR};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayDyn, PyArrayLike1, PyArrayLikeDyn};
 use pam_core::pipeline::MusclePair;
@@ -86,10 +87,10 @@ fn valve_mass_flow<'py>(
 #[pyclass(name = "Rig", module = "pam._pam")]
 pub(crate) struct PyRig {
     pub(crate) inner: Seed000Rig<f64>,
+    built: Built,
 }
 
-#[pymethods]
-impl PyRig {
+object_pymethods!(PyRig {
     #[new]
     #[pyo3(signature = (*, tip_mass = 3.0, plane = "vertical", upper_stop_deg = 5.0, lower_stop_deg = 65.0,
         friction = 0.5, arm_mass = 0.987, arm_length = 0.45, arm_width = 0.04, stop_stiffness = 5.0e4,
@@ -99,6 +100,7 @@ impl PyRig {
         hysteresis = true, hysteresis_band_n = 40.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
+        py: Python<'_>,
         tip_mass: f64,
         plane: &str,
         upper_stop_deg: f64,
@@ -167,7 +169,31 @@ impl PyRig {
                 other => other,
             }))
         })?;
-        Ok(Self { inner })
+        let built = Built::new(kwargs!(
+            py,
+            tip_mass,
+            plane,
+            upper_stop_deg,
+            lower_stop_deg,
+            friction,
+            arm_mass,
+            arm_length,
+            arm_width,
+            stop_stiffness,
+            stop_damping,
+            contact_radius,
+            supply_bar,
+            polytropic,
+            dead_volume_cm3,
+            valve_conductance,
+            valve_critical_ratio,
+            spool_time_constant,
+            valve_dead_band,
+            valve_leak_fraction,
+            hysteresis,
+            hysteresis_band_n,
+        ))?;
+        Ok(Self { inner, built })
     }
 
     /// Inertia about the pivot (kg m^2), seed 000 eq. (10)-(11).
@@ -338,7 +364,7 @@ impl PyRig {
         let x = state_from("state", state)?;
         Ok(self.inner.true_measurements(&x).contact_force)
     }
-}
+});
 
 /// Registers this module's functions and classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
