@@ -193,7 +193,7 @@ def test_repr_is_the_builder_and_its_keywords(name, build):
     assert text.startswith(name), text
     if name != "Actuation":
         b = builder(x)
-        assert text.startswith(f"{name}({'' if isinstance(b, type) else ''}") or text.startswith(f"{name}.{b.__name__}(")
+        assert text.startswith(f"{name}(" if isinstance(b, type) else f"{name}.{b.__name__}(")
         assert len(text) < 2000  # readable for big objects too
 
 

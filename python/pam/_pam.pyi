@@ -4,6 +4,7 @@ Units: angles in degrees and pressures in bar (gauge) where a name says so
 (``*_deg``, ``*_bar``); everything else is SI (s, rad, Pa, N, m, kg, V).
 """
 
+import math
 import os
 from collections.abc import Sequence
 from typing import Any, Literal, final
@@ -86,11 +87,13 @@ class Pid:
         kd: float = 0.0,
         derivative_filter: float = 0.0,
         derivative_on: Literal["error", "measurement"] = "measurement",
-        out_min: float = ...,
-        out_max: float = ...,
+        out_min: float = -math.inf,
+        out_max: float = math.inf,
         anti_windup: Literal["clamping", "back_calculation"] = "clamping",
         tracking_gain: float = 1.0,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def update(self, setpoint: float, measurement: float) -> float: ...
     def run(self, setpoints: ArrayLike, measurements: ArrayLike) -> _FloatArray: ...
     def set_output(self, output: float) -> None: ...
@@ -128,6 +131,8 @@ class Rig:
         hysteresis: bool = True,
         hysteresis_band_n: float = 40.0,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def inertia(self) -> float: ...
     def parameters(self) -> dict[str, float]: ...
@@ -144,6 +149,7 @@ class Rig:
 
 @final
 class Actuation:
+    def __new__(cls, valve_up: float, valve_down: float, pressure_ref_up_bar: float, pressure_ref_down_bar: float) -> Self: ...
     @property
     def valve_up(self) -> float: ...
     @property
@@ -159,17 +165,19 @@ class CascadeLoop:
         cls,
         *,
         ts: float = 0.002,
-        position_gains: tuple[float, float, float] = ...,
+        position_gains: tuple[float, float, float] = (0.21, 1.2, 0.04),
         position_derivative_filter: float = 0.01,
         position_derivative_on: Literal["error", "measurement"] = "error",
-        pressure_gains: tuple[float, float] = ...,
+        pressure_gains: tuple[float, float] = (4.0, 4.0),
         mean_pressure_bar: float = 3.0,
         max_pressure_bar: float = 6.0,
         null_voltage: float = 5.0,
-        max_joint_speed: float = ...,  # pam_core MAX_JOINT_SPEED, 20 rad/s
-        frozen_time: float = ...,  # pam_core FROZEN_TIME, 0.25 s
+        max_joint_speed: float = 20.0,  # pam_core MAX_JOINT_SPEED, rad/s
+        frozen_time: float = 0.25,  # pam_core FROZEN_TIME, s
         safe_state: Literal["hold_closed", "vent", "hold_pressure"] = "hold_pressure",
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def ts(self) -> float: ...
     @property
@@ -192,9 +200,11 @@ class Setpoint:
         initial_deg: float,
         *,
         ts: float = 0.002,
-        slope_deg_s: float = ...,
-        steps: Sequence[tuple[float, float]] = ...,
+        slope_deg_s: float = math.inf,
+        steps: Sequence[tuple[float, float]] = (),
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def values(self, n: int) -> _FloatArray: ...
 
 def simulate(
@@ -269,6 +279,8 @@ class Rls:
         p0: float = 1e6,
         forgetting: float | None = None,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def update(self, u: float, y: float) -> Literal["filling", "updated", "frozen", "rejected"]: ...
     def run(self, u: ArrayLike, y: ArrayLike) -> NDArray[np.float64]: ...
     @property
@@ -289,6 +301,8 @@ class ArxPlant:
         measurement_noise: float = 0.0,
         seed: int = 1,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def step(self, u: float) -> float: ...
     def start_at_equilibrium(self, y0: float) -> float: ...
     @property
@@ -302,6 +316,8 @@ class PwmElbow:
     """Seed 002's elbow: five braided muscles on a 25 ms PWM on/off valve."""
 
     def __new__(cls, *, supply_kpa: float = 200.0, load: float = 0.0, sensor_noise: float = 0.0, seed: int = 1) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def step(self, duty: float) -> float: ...
     def settle(self, duty: float, settle_periods: int = 400, average_periods: int = 40) -> float: ...
     def set_supply_kpa(self, supply_kpa: float) -> None: ...
@@ -315,6 +331,8 @@ class Joint001:
     """Seed 001's cylinder-driven joint 3, sampled at 10 ms."""
 
     def __new__(cls, *, linearising: bool = True, measurement_noise: float = 0.0, seed: int = 1) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def step(self, u: float) -> float: ...
     def rest_at(self, angle: float) -> None: ...
     def holding_input(self, angle: float) -> float: ...
@@ -338,9 +356,11 @@ class RstController:
         order: Literal["minimum", "high"] = "minimum",
         np: int = 2,
         demand_filter_hz: float | None = None,
-        u_min: float = ...,
-        u_max: float = ...,
+        u_min: float = -math.inf,
+        u_max: float = math.inf,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def step(self, r: float, y: float) -> float: ...
     def preset(self, u: float) -> None: ...
     def reset(self) -> None: ...
@@ -366,6 +386,8 @@ class AdaptiveController:
         np: int = 2,
         regressors: Literal["high_pass", "levels"] = "high_pass",
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def step(self, r: float, y: float) -> float: ...
     def preset(self, u: float) -> None: ...
     def model(self) -> dict[str, Any]: ...
@@ -393,6 +415,8 @@ class RigModel:
         arm_length: float = 0.45,
         arm_width: float = 0.04,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def tip_mass(self) -> float: ...
     @property
@@ -424,6 +448,8 @@ class HybridEstimator:
         leave_samples: int = 50,
         blend_time: float = 0.0,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def model(self) -> RigModel: ...
     def run(self, angle: ArrayLike, pressure_up: ArrayLike, pressure_down: ArrayLike) -> dict[str, _FloatArray]:
@@ -454,17 +480,20 @@ class HybridLoop:
         *,
         estimator: HybridEstimator | None = None,
         cascade: CascadeLoop | None = None,
-        force_setpoint: list[tuple[float, float]] = ...,
+        force_setpoint: Sequence[tuple[float, float]] = ((0.0, 30.0), (5.0, 50.0)),
         force_slope: float = 100.0,
         force_schedule: list[tuple[float, tuple[float, float, float]]] | None = None,
         force_derivative_filter: float = 0.05,
         retract_margin_deg: float = 1.0,
+        safe_state: Literal["hold_closed", "vent", "hold_pressure"] | None = None,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def ts(self) -> float: ...
     @property
     def fault(self) -> str | None: ...
-    def set_force_setpoint(self, force_setpoint: list[tuple[float, float]]) -> None:
+    def set_force_setpoint(self, force_setpoint: Sequence[tuple[float, float]]) -> None:
         """Replaces the force set-point schedule from the next tick."""
     @property
     def mode(self) -> Literal["position", "force"]: ...
@@ -489,10 +518,13 @@ class ImpedanceLoop:
         stiffness: float = 3.1,
         damping: float = 0.0,
         inertia: float = 0.5,
-        torque_gains: tuple[float, float, float] = ...,
+        torque_gains: tuple[float, float, float] = (0.12, 0.6, 0.0024),
         torque_derivative_filter: float = 0.01,
         interaction_feedback: bool = False,
+        safe_state: Literal["hold_closed", "vent", "hold_pressure"] | None = None,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def ts(self) -> float: ...
     @property
@@ -519,6 +551,8 @@ class CalibrationLoop:
         rest_velocity_deg_s: float = 0.5,
         min_samples: int = 250,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def ts(self) -> float: ...
 
@@ -534,6 +568,8 @@ class Chain:
     """
 
     def __new__(cls, joints: Sequence[dict[str, Any]], *, gravity: ArrayLike | None = None) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @staticmethod
     def seed003() -> Chain:
         """The seed 003 7-axis arm's chain as the kernel's preset builds it."""
@@ -613,6 +649,8 @@ class Arm:
         *,
         sites: Sequence[tuple[int, ArrayLike]] | None = None,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @staticmethod
     def seed003() -> Arm:
         """The seed 003 7-axis arm as the kernel's preset builds it."""
@@ -659,6 +697,8 @@ class JointLoop:
         co_contraction_bar: float = 3.0,
         observer_feedback: Sequence[bool] | None = None,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def ts(self) -> float: ...
     @property
@@ -699,8 +739,10 @@ class JointTrajectory:
         start_deg: Sequence[float],
         *,
         ts: float = 0.0005,
-        moves: Sequence[tuple[float, float, Sequence[float]]] = ...,
+        moves: Sequence[tuple[float, float, Sequence[float]]] = (),
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def dof(self) -> int: ...
     @property
@@ -815,6 +857,8 @@ class FlatnessPressure:
         reference_filter: float = 0.002,
         ts: float = 0.0005,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def ts(self) -> float: ...
     @property
@@ -868,6 +912,8 @@ class CalibratedTorque:
     def range_deg(self) -> tuple[float, float]: ...
     def coefficients(self, angle_deg: float) -> tuple[float, float, float]: ...
     def torque(self, angle_deg: ArrayLike, pressure_up_bar: ArrayLike, pressure_down_bar: ArrayLike) -> _FloatArray: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments of the ``fit`` that built this model (docs/architecture.md)."""
 
 @final
 class DisturbanceObserver:
@@ -883,6 +929,8 @@ class DisturbanceObserver:
         damping: float = 1.0,
         friction: ArrayLike | None = None,
     ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     @property
     def dof(self) -> int: ...
     @property
@@ -908,6 +956,8 @@ class CaldwellMuscle:
     force (gauge bar, N), element-wise."""
 
     def __new__(cls) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
     def parameters(self) -> dict[str, float]: ...
     @property
     def neutral_angle_deg(self) -> float: ...

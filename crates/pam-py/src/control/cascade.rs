@@ -168,8 +168,8 @@ loop_pymethods!(PyCascadeLoop {
         position_derivative_on = "error", pressure_gains = vec![4.0, 4.0], mean_pressure_bar = 3.0,
         max_pressure_bar = 6.0, null_voltage = 5.0, max_joint_speed = pam_core::pipeline::MAX_JOINT_SPEED,
         frozen_time = pam_core::pipeline::FROZEN_TIME, safe_state = "hold_pressure"),
-        text_signature = "(*, ts=0.002, position_gains=[0.21, 1.2, 0.04], position_derivative_filter=0.01, \
-        position_derivative_on=\"error\", pressure_gains=[4.0, 4.0], mean_pressure_bar=3.0, \
+        text_signature = "(*, ts=0.002, position_gains=(0.21, 1.2, 0.04), position_derivative_filter=0.01, \
+        position_derivative_on=\"error\", pressure_gains=(4.0, 4.0), mean_pressure_bar=3.0, \
         max_pressure_bar=6.0, null_voltage=5.0, max_joint_speed=20.0, frozen_time=0.25, \
         safe_state=\"hold_pressure\")")]
     #[allow(clippy::too_many_arguments)]

@@ -134,7 +134,7 @@ loop_pymethods!(PyHybridLoop {
     #[pyo3(signature = (*, estimator = None, cascade = None, force_setpoint = None,
         force_slope = 100.0, force_schedule = None, force_derivative_filter = 0.05, retract_margin_deg = 1.0,
         safe_state = None),
-        text_signature = "(*, estimator=None, cascade=None, force_setpoint=[(0.0, 30.0), (5.0, 50.0)], \
+        text_signature = "(*, estimator=None, cascade=None, force_setpoint=((0.0, 30.0), (5.0, 50.0)), \
         force_slope=100.0, force_schedule=None, force_derivative_filter=0.05, retract_margin_deg=1.0, \
         safe_state=None)")]
     #[allow(clippy::too_many_arguments)]
@@ -288,7 +288,7 @@ loop_pymethods!(PyImpedanceLoop {
         torque_gains = vec![0.12, 0.6, 0.0024], torque_derivative_filter = 0.01, interaction_feedback = false,
         safe_state = None),
         text_signature = "(*, estimator=None, cascade=None, stiffness=3.1, damping=0.0, inertia=0.5, \
-        torque_gains=[0.12, 0.6, 0.0024], torque_derivative_filter=0.01, interaction_feedback=False, \
+        torque_gains=(0.12, 0.6, 0.0024), torque_derivative_filter=0.01, interaction_feedback=False, \
         safe_state=None)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
