@@ -176,7 +176,7 @@ def test_parameters_round_trip():
     q = np.array([0.4, -0.2])
     np.testing.assert_array_equal(again.mass_matrix(q), chain.mass_matrix(q))
     np.testing.assert_array_equal(chain.gravity, [0, -9.81, 0])
-    assert chain.dof == 2 and repr(chain) == "Chain(dof=2)"
+    assert chain.dof == 2 and repr(chain).startswith("Chain(joints=[{")
 
 
 # ---------------------------------------------------------------------------

@@ -129,3 +129,41 @@ def test_a_bad_safe_state_is_named():
     with pytest.raises(pam.PamError) as e:
         pam.CascadeLoop(safe_state="float")
     assert e.value.parameter == "safe_state"
+
+
+# the interaction loops take the same safe states (their cascade's, unless given)
+
+INTERACTION = [pam.HybridLoop, pam.ImpedanceLoop]
+
+
+def faulted_loop(loop):
+    loop.step(34.0, 30.0, 4.0, 2.0)
+    return loop.step(34.0, math.nan, 4.0, 2.0)  # the encoder dies
+
+
+@pytest.mark.parametrize("make", INTERACTION)
+@pytest.mark.parametrize("safe_state, valves", [("hold_closed", (5.0, 5.0)), ("vent", (0.0, 0.0))])
+def test_a_faulted_interaction_loop_commands_its_safe_state(make, safe_state, valves):
+    loop = make(safe_state=safe_state)
+    a = faulted_loop(loop)
+    assert loop.fault == "non_finite_measurement"
+    assert (a.valve_up, a.valve_down) == valves
+    # the cascade's own safe state when none is given; the keyword wins over it
+    a = faulted_loop(make(cascade=pam.CascadeLoop(safe_state=safe_state)))
+    assert (a.valve_up, a.valve_down) == valves
+    a = faulted_loop(make(cascade=pam.CascadeLoop(safe_state="hold_pressure"), safe_state=safe_state))
+    assert (a.valve_up, a.valve_down) == valves
+
+
+@pytest.mark.parametrize("make", INTERACTION)
+def test_an_interaction_loop_holds_pressure_by_default(make):
+    a, held = faulted_loop(make()), faulted_loop(make(safe_state="hold_pressure"))
+    assert a.valve_up < 5.0 < a.valve_down  # tracking the last references, as the cascade's default does
+    assert (a.valve_up, a.valve_down) == (held.valve_up, held.valve_down)
+
+
+@pytest.mark.parametrize("make", INTERACTION)
+def test_an_interaction_loops_bad_safe_state_is_named(make):
+    with pytest.raises(pam.PamError) as e:
+        make(safe_state="float")
+    assert e.value.parameter == "safe_state"

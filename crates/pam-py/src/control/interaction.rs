@@ -116,6 +116,8 @@ fn impedance_torque(
 }
 
 /// The hybrid position/force loop of seed 000 section 5 (Fig. 5).
+/// `safe_state` (docs/safety.md) is what it holds while a fault is
+/// latched; None keeps the `cascade`'s (`"hold_pressure"` by default).
 #[pyclass(name = "HybridLoop", module = "pam._pam")]
 pub(crate) struct PyHybridLoop {
     pub(crate) config: HybridConfig<f64, Dmsp20<f64>, PulleyGeometry<f64>>,
@@ -268,7 +270,8 @@ fn force_schedule_setpoint(steps: &[(f64, f64)], ts: f64) -> PyResult<Setpoint<f
     Ok(s)
 }
 
-/// The impedance loop of seed 000 section 6 (eq. 13-15).
+/// The impedance loop of seed 000 section 6 (eq. 13-15). `safe_state` as
+/// `HybridLoop`'s.
 #[pyclass(name = "ImpedanceLoop", module = "pam._pam")]
 pub(crate) struct PyImpedanceLoop {
     pub(crate) config: ImpedanceConfig<f64, Dmsp20<f64>, PulleyGeometry<f64>>,

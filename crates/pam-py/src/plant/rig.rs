@@ -83,7 +83,8 @@ fn valve_mass_flow<'py>(
 /// it; `advance_hysteresis(state)` commits a state (after each step) and
 /// `relax_hysteresis(state)` unloads the elements there (do this at an
 /// `equilibrium` state before stepping from it). `simulate` copies the rig
-/// and unloads the copy at its initial state.
+/// and unloads the copy at its initial state; a pickled or deep copy is a
+/// fresh rig, its elements unloaded at mid-range.
 #[pyclass(name = "Rig", module = "pam._pam")]
 pub(crate) struct PyRig {
     pub(crate) inner: Seed000Rig<f64>,
