@@ -292,6 +292,8 @@ def test_config_is_a_copy_the_caller_may_change():
     config = arm.config()
     config["joints"][1]["kind"] = "passive"
     assert [j["kind"] for j in arm.config()["joints"]] == ["muscle", "motor"]
+    once = pam.Arm(chain2(), (dict(j) for j in arm.config()["joints"]))  # an iterator, read once
+    assert same(once.config()["joints"], arm.config()["joints"])
 
 
 # -- a few configurations per class, drawn ------------------------------------
@@ -354,3 +356,29 @@ def test_a_wrong_length_item_names_the_keyword_the_item_and_the_shape(call, para
         call()
     assert e.value.parameter == parameter
     assert "item 1" in str(e.value) and shape in str(e.value)
+
+
+def test_a_corrupted_state_is_refused_by_name():
+    rls = pam.Rls(na=1, nb=1, delay=1)
+    _, _, state = rls.__reduce__()
+    for key, value in [("lambda", math.nan), ("lambda", 2.0), ("theta", [0.0]), ("history", [(math.nan, 0.0)])]:
+        with pytest.raises(pam.PamError) as e:
+            pam.Rls(na=1, nb=1, delay=1).__setstate__({**state, key: value})
+        assert e.value.parameter == "state", key
+    with pytest.raises(pam.PamError) as e:
+        pam.AdaptiveController().__setstate__([0.0, 1.0])
+    assert e.value.parameter == "state"
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    gains=st.tuples(st.floats(0.0, 10.0), st.floats(0.0, 10.0), st.floats(0.0, 1.0)),
+    limit=st.one_of(st.just(math.inf), st.floats(0.1, 10.0)),
+    scheme=st.sampled_from(["clamping", "back_calculation"]),
+)
+def test_drawn_pids_travel(gains, limit, scheme):
+    kp, ki, kd = gains
+    pid = pam.Pid(ts=0.01, kp=kp, ki=ki, kd=kd, derivative_filter=0.02, out_min=-limit, out_max=limit, anti_windup=scheme)
+    clone = pickle.loads(pickle.dumps(pid))
+    assert same(clone.config(), pid.config())
+    assert np.array_equal(pid.run(*series(9)), clone.run(*series(9)))

@@ -619,7 +619,7 @@ object_pymethods!(PyChain {
             .collect::<PyResult<Vec<_>>>()?;
         Ok(Self {
             inner: build(specs, g)?,
-            built: Built::new(kwargs!(py, joints, gravity))?,
+            built: Built::new(kwargs!(py, joints = &rows, gravity))?,
         })
     }
 
@@ -646,10 +646,6 @@ object_pymethods!(PyChain {
         links: &Bound<'_, PyAny>,
         gravity: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let built = Built::by(
-            Some("from_dh"),
-            kwargs!(py, rows, convention, links, gravity),
-        )?;
         let convention = match convention {
             "standard" => DhConvention::Standard,
             "modified" => DhConvention::Modified,
@@ -667,6 +663,19 @@ object_pymethods!(PyChain {
             .try_iter()
             .map_err(|_| bad("links", "must be a sequence of dicts"))?
             .collect::<PyResult<_>>()?;
+        let built = Built::by(
+            Some("from_dh"),
+            kwargs!(
+                py,
+                rows = &rows,
+                convention = match convention {
+                    DhConvention::Standard => "standard",
+                    DhConvention::Modified => "modified",
+                },
+                links = &links,
+                gravity,
+            ),
+        )?;
         if rows.len() != links.len() {
             return Err(bad("links", "must have one entry per row"));
         }

@@ -313,7 +313,7 @@ object_pymethods!(PyArm {
                 *slot = Some(ForceSite { link, point });
             }
         }
-        let built = Built::new(kwargs!(py, chain, joints, sites))?;
+        let built = Built::new(kwargs!(py, chain, joints = &rows, sites))?;
         let inner = match &chain.borrow().inner {
             AnyChain::C1(c) => AnyArm::A1(build_arm(c, parsed, table)?),
             AnyChain::C2(c) => AnyArm::A2(build_arm(c, parsed, table)?),
