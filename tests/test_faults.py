@@ -176,7 +176,8 @@ def test_times_outside_the_run_and_an_impossible_drop_are_named():
         with pytest.raises(pam.PamError) as err:
             run(**kwargs)
         assert err.value.parameter == parameter
-    with pytest.raises(pam.PamError, match="rig"):
+    # on an arm a fault names its joint (tests/test_faults_arm.py)
+    with pytest.raises(pam.PamError, match="must name its `joint`"):
         arm = pam.Arm.seed003_rig()
         pam.simulate(arm, pam.JointLoop(arm, pose_deg=[0.0]), pam.JointTrajectory([0.0]), duration=0.01,
                      faults=[pam.Fault("angle", "nan", at=0.0)])

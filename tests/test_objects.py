@@ -63,6 +63,11 @@ EXAMPLES: dict[str, list[Callable[[], Any]]] = {
         lambda: pam.Chain.from_urdf(pam.arms.MODELS / "seed003_7axis.urdf"),
     ],
     "DisturbanceObserver": [lambda: pam.DisturbanceObserver(chain2()), lambda: pam.DisturbanceObserver(pam.Chain.seed003(), gains=10.0, friction=[0.1] * 7)],
+    "Fault": [
+        lambda: pam.Fault("angle", "nan", at=0.1),
+        lambda: pam.Fault("pressure_up", "bias", at=0.05, until=0.2, value=0.3, joint=1),
+        lambda: pam.Fault("valve_down", "stuck", at=0.1, value=8.0),
+    ],
     "FlatnessPressure": [lambda: pam.FlatnessPressure(pam.Arm.seed003_rig(), 0), lambda: pam.FlatnessPressure(pam.Arm.seed003(), 3, gain=40.0)],
     "HybridEstimator": [pam.HybridEstimator, lambda: pam.HybridEstimator(pam.RigModel(tip_mass=2.0), cutoff_hz=8.0, enter_samples=5)],
     "HybridLoop": [
@@ -80,6 +85,7 @@ EXAMPLES: dict[str, list[Callable[[], Any]]] = {
     "JointLoop": [
         lambda: pam.JointLoop(pam.Arm.seed003_rig(), pose_deg=[10.0]),
         lambda: pam.JointLoop(pam.Arm.seed003(), pose_deg=POSE, feedforward="gravity", observer_gain=20.0, tool=(6, (0.0, 0.0, 0.1))),
+        lambda: pam.JointLoop(pam.Arm.seed003(), pose_deg=POSE, safe_state="vent"),
     ],
     "JointTrajectory": [
         lambda: pam.JointTrajectory([0.0, 10.0], moves=[(0.01, 0.02, [5.0, 20.0])]),
@@ -139,6 +145,11 @@ BEHAVIOUR: dict[str, Callable[[Any], Any]] = {
     "CascadeLoop": loop_steps,
     "Chain": chain_terms,
     "DisturbanceObserver": lambda o: [o.update(np.full(o.dof, 0.01 * k), np.full(o.dof, 0.1)) for k in range(20)],
+    "Fault": lambda f: pam.simulate(pam.Rig(), pam.CascadeLoop(), pam.Setpoint(30.0), duration=0.3, faults=[f]).signals
+    if f.joint is None
+    else pam.simulate(
+        arm := pam.Arm.seed003(), pam.JointLoop(arm, pose_deg=POSE), pam.JointTrajectory(POSE), duration=0.3, faults=[f]
+    ).signals,
     "FlatnessPressure": lambda f: [(a.valve_up, a.valve_down) for a in (f.step(3.0 + 0.1 * k, 2.0, 1.0, 2.9, 2.1) for k in range(10))],
     "HybridEstimator": lambda e: e.run(np.linspace(0.5, 0.7, 50), np.full(50, 3.5e5), np.full(50, 2.5e5)),
     "HybridLoop": loop_steps,
@@ -219,7 +230,12 @@ def test_a_copy_behaves_bit_for_bit_as_the_original(name, build, how):
     assert same(BEHAVIOUR[name](x), BEHAVIOUR[name](y))
 
 
-@pytest.mark.parametrize("name, build", [c for c in CASES if c.values[0] != "Actuation"])
+#: Cases whose keywords with defaults cannot all be left out: a result, and
+#: faults whose kind needs a value (a bias, a stuck valve).
+NO_PLAIN_BUILD = {"Actuation-0", "Actuation-1", "Fault-1", "Fault-2"}
+
+
+@pytest.mark.parametrize("name, build", [c for c in CASES if c.id not in NO_PLAIN_BUILD])
 def test_the_defaults_shown_are_the_defaults_used(name, build):
     """help() and the stubs show each literal default; built without the
     keyword, the object's config holds exactly that value."""

@@ -239,10 +239,19 @@ class Fault:
     "pressure_up", "pressure_down", "load_cell", "valve_up", "valve_down",
     "supply") fails as ``kind`` ("nan", "dropout", "stuck", "bias", "jump"
     for a sensor; "stuck" for a valve; "drop" for the supply) from ``at``
-    until ``until`` (s; None: the end); ``value`` in deg, bar, N or V."""
+    until ``until`` (s; None: the end); ``value`` in deg, bar, N or V. On
+    an arm, ``joint`` names the joint whose angle or (muscle) pressure
+    sensor fails."""
 
     def __new__(
-        cls, target: str, kind: str, *, at: float, until: float | None = None, value: float | None = None
+        cls,
+        target: str,
+        kind: str,
+        *,
+        at: float,
+        until: float | None = None,
+        value: float | None = None,
+        joint: int | None = None,
     ) -> Self: ...
     @property
     def target(self) -> str: ...
@@ -254,6 +263,9 @@ class Fault:
     def until(self) -> float | None: ...
     @property
     def value(self) -> float | None: ...
+    @property
+    def joint(self) -> int | None: ...
+    def config(self) -> dict[str, Any]: ...
 
 _ComplexArray = NDArray[np.complex128]
 
@@ -724,6 +736,7 @@ class JointLoop:
         tool: tuple[int, Sequence[float]] | None = None,
         co_contraction_bar: float = 3.0,
         observer_feedback: Sequence[bool] | None = None,
+        safe_state: Literal["hold_closed", "vent", "hold_pressure"] = "hold_pressure",
     ) -> Self: ...
     def config(self) -> dict[str, Any]:
         """The keyword arguments that rebuild this object (docs/architecture.md)."""
@@ -803,6 +816,8 @@ def simulate_arm(
     wrench_noise: float = 0.1,
     seed: int = 1,
     wrenches: Sequence[tuple[float, int, Sequence[float]]] = ...,
+    faults: Sequence[Fault] = ...,
+    reset_at: Sequence[float] = ...,
     progress: Callable[[int, int], object] | None = None,
 ) -> dict[str, Any]:
     """Arrays of shape ``(rows, N)`` keyed setpoint, setpoint_velocity,
@@ -811,7 +826,9 @@ def simulate_arm(
     pressure_ref_down, motor_torque_command, feedforward_torque,
     disturbance_torque; ``tool_force_estimate`` ``(rows, 3)``; ``time``
     ``(rows,)``; ``fault``. ``wrenches``: ``(time s, site, wrench)``
-    events applied from that time on."""
+    events applied from that time on; ``faults`` (each naming its joint)
+    and ``reset_at`` as for ``simulate``, with ``fault_windows`` and
+    ``reset_times``."""
 
 #: The joints of the seed 003 arm whose command takes the observer's
 #: estimate back (joints 1, 2, 4; the wrist limit-cycles with it).

@@ -17,6 +17,7 @@ systems import it when called.
 
 from __future__ import annotations
 
+import copy
 import sys
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -361,12 +362,16 @@ def linearize(
       of tick k as in ``simulate``; ``mean_pressure_bar`` is the loop's.
       ``open_loop`` gives instead the loop gain at the angle sensor
       (negative-feedback convention, for ``control.stability_margins``).
-      The loop is ``reset()`` afterwards.
+      ``rig`` and ``loop`` are left as they were (it works on copies).
 
     The muscles' hysteresis elements count with their pre-sliding
     stiffness (small motions); the model holds while the valve commands
     stay outside the dead band on the side they rest on."""
     control = _control()
+    # on copies (fresh objects of the same configuration): the user's rig
+    # keeps its hysteresis state and the loop its integrators
+    rig = copy.deepcopy(rig)
+    loop = copy.deepcopy(loop)
     if loop is None:
         if open_loop:
             raise _error("open_loop", "needs a loop to open")

@@ -340,9 +340,10 @@ def simulate(
     arm's signals are ``(rows, N)``, the tool force estimate ``(rows,
     3)``.
 
-    On the rig, ``faults`` (``pam.Fault``) are injected on schedule and at
-    each time of ``reset_at`` (s) the loop is reset and restarted
-    bumplessly (docs/safety.md, "Fault injection"); ``run.fault_code``
+    ``faults`` (``pam.Fault``; on an arm each names its ``joint``, and
+    only sensors fail) are injected on schedule and at each time of
+    ``reset_at`` (s) the loop is reset and restarted bumplessly
+    (docs/safety.md, "Fault injection"); ``run.fault_code``
     records the latched fault tick by tick, ``run.fault_events()`` the
     detection latencies. ``progress``: a bar on stderr while the run goes
     (tqdm's if installed); None shows it for runs of more than
@@ -356,9 +357,10 @@ def simulate(
         if isinstance(plant, _pam.Arm):
             if not isinstance(loop, _pam.JointLoop) or not isinstance(setpoint, _pam.JointTrajectory):
                 raise _pam.PamError("an Arm runs under a JointLoop along a JointTrajectory")
-            if faults or reset_at:
-                raise _pam.PamError("`faults` and `reset_at` are injected on the rig (pam.Rig) only, not yet on an arm")
-            raw = _pam.simulate_arm(plant, loop, setpoint, duration=duration, progress=callback, **options)
+            raw = _pam.simulate_arm(
+                plant, loop, setpoint, duration=duration, faults=list(faults), reset_at=list(reset_at),
+                progress=callback, **options,
+            )
         else:
             raw = _pam.simulate(
                 plant, loop, setpoint, duration=duration, faults=list(faults),  # type: ignore[arg-type]

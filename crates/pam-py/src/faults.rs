@@ -8,9 +8,10 @@
 //! voltage whatever the loop commands, a supply pressure that drops. The
 //! trace still records the loop's commands and the plant's true signals.
 
+use crate::objects::kwargs;
 use crate::sim::{RunEvent, Startable};
 use crate::{bad, PA_PER_BAR};
-use pam_core::pipeline::{Measurements, MusclePair};
+use pam_core::pipeline::{ArmMeasurements, Measurements, MusclePair};
 use pam_core::presets::seed000::Seed000Rig;
 use pam_core::sim::integrate::Plant;
 use pam_core::sim::sensors::SensorModel;
@@ -19,7 +20,7 @@ use pyo3::prelude::*;
 
 /// What fails.
 #[derive(Copy, Clone, Debug, PartialEq, Eq)]
-enum Target {
+pub(crate) enum Target {
     Angle,
     PressureUp,
     PressureDown,
@@ -102,7 +103,9 @@ impl Target {
 /// `"valve_down"`): `"stuck"` at `value` volts whatever the loop commands.
 /// `"supply"`: `"drop"` by `value` bar. Units of `value`: deg for the
 /// angle, bar for pressures and the supply, N for the load cell, V for a
-/// valve.
+/// valve. On an arm a fault names its `joint` (0-based) and takes the
+/// sensor targets `"angle"`, `"pressure_up"` and `"pressure_down"` (the
+/// pressures of a muscle joint).
 #[pyclass(name = "Fault", module = "pam._pam")]
 #[derive(Copy, Clone, Debug)]
 pub(crate) struct PyFault {
@@ -111,19 +114,24 @@ pub(crate) struct PyFault {
     at: f64,
     until: Option<f64>,
     value: Option<f64>,
+    joint: Option<usize>,
 }
 
 #[pymethods]
 impl PyFault {
     #[new]
-    #[pyo3(signature = (target, kind, *, at, until = None, value = None))]
+    #[pyo3(signature = (target, kind, *, at, until = None, value = None, joint = None))]
     fn new(
         target: &str,
         kind: &str,
         at: f64,
         until: Option<f64>,
         value: Option<f64>,
+        joint: Option<i128>,
     ) -> PyResult<Self> {
+        let joint = joint
+            .map(|j| crate::convert::whole("joint", j, 0, MAX_FAULT_JOINT))
+            .transpose()?;
         let names = |table: &[(&str, _)]| {
             table
                 .iter()
@@ -229,6 +237,7 @@ impl PyFault {
             at,
             until,
             value,
+            joint,
         })
     }
 
@@ -262,20 +271,27 @@ impl PyFault {
         self.value
     }
 
-    fn __repr__(&self) -> String {
-        let mut s = format!(
-            "Fault('{}', '{}', at={}",
-            self.target(),
-            self.kind(),
-            self.at
-        );
-        if let Some(u) = self.until {
-            s += &format!(", until={u}");
-        }
-        if let Some(v) = self.value {
-            s += &format!(", value={v}");
-        }
-        s + ")"
+    /// The arm joint whose sensor fails (0-based); None on the rig.
+    #[getter]
+    fn joint(&self) -> Option<usize> {
+        self.joint
+    }
+
+    /// The keyword arguments that rebuild this fault (docs/architecture.md).
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        let (target, kind) = (self.target(), self.kind());
+        let (at, until, value, joint) = (self.at, self.until, self.value, self.joint);
+        Ok(kwargs!(py, target, kind, at, until, value, joint))
+    }
+
+    /// Pickling and `copy.deepcopy`: the same fault from `config()`.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
+        let config = slf.borrow().config(slf.py())?;
+        crate::objects::Built::new(config)?.reduce(slf.as_any(), None)
+    }
+
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        crate::objects::repr(slf.as_any())
     }
 }
 
@@ -283,6 +299,8 @@ impl PyFault {
 #[derive(Copy, Clone, Debug)]
 struct Injected {
     target: Target,
+    /// The joint whose reading fails (0 on the rig).
+    joint: usize,
     kind: Kind,
     value: Option<f64>,
     on: bool,
@@ -383,6 +401,7 @@ fn injected(faults: &[PyFault]) -> Vec<Injected> {
         .iter()
         .map(|f| Injected {
             target: f.target,
+            joint: f.joint.unwrap_or(0),
             kind: f.kind,
             value: f.value.map(|v| v * f.target.unit().1),
             on: false,
@@ -391,15 +410,62 @@ fn injected(faults: &[PyFault]) -> Vec<Injected> {
         .collect()
 }
 
-/// The seed 000 sensors with scheduled faults on their readings. The
-/// sensors read every tick as without faults (so the noise sequence and a
-/// fault-free run stay bit for bit what they were).
-#[derive(Clone, Debug)]
-pub(crate) struct FaultySensors<S> {
-    sensors: S,
-    faults: Vec<Injected>,
-    /// The reading delivered last tick, for a stale or stuck reading.
-    last: Option<Measurements<f64>>,
+/// The largest joint index a fault may name (arms have at most eight).
+const MAX_FAULT_JOINT: usize = 7;
+
+/// Refuses the faults the rig cannot take: one that names a joint.
+pub(crate) fn check_for_rig(faults: &[PyFault]) -> PyResult<()> {
+    match faults.iter().position(|f| f.joint.is_some()) {
+        Some(i) => Err(bad(
+            "faults",
+            &format!("[{i}] names a joint: `joint` is for an arm's sensors; the rig has one joint"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// Refuses the faults an arm cannot take: each must name one of its
+/// joints (`muscles[j]` says whether joint `j` has muscles) and a sensor:
+/// its angle, or a muscle joint's pressure. Valve and supply faults are
+/// injected on the rig only.
+pub(crate) fn check_for_arm(faults: &[PyFault], muscles: &[bool]) -> PyResult<()> {
+    for (i, f) in faults.iter().enumerate() {
+        let Some(j) = f.joint else {
+            return Err(bad(
+                "faults",
+                &format!(
+                    "[{i}] must name its `joint` on an arm (0 to {})",
+                    muscles.len() - 1
+                ),
+            ));
+        };
+        let muscle = muscles.get(j).copied().ok_or_else(|| {
+            bad(
+                "faults",
+                &format!(
+                    "[{i}].joint = {j}: the arm has joints 0 to {}",
+                    muscles.len() - 1
+                ),
+            )
+        })?;
+        let fits = match f.target {
+            Target::Angle => true,
+            Target::PressureUp | Target::PressureDown => muscle,
+            _ => false,
+        };
+        if !fits {
+            return Err(bad(
+                "faults",
+                &format!(
+                    "[{i}]: an arm takes 'angle' faults, and 'pressure_up'/'pressure_down' on a muscle joint \
+                     (got '{}' on joint {j}{})",
+                    name_of(&TARGETS, f.target),
+                    if muscle { "" } else { ", which has no muscles" }
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn field(m: &mut Measurements<f64>, target: Target) -> Option<&mut f64> {
@@ -412,7 +478,35 @@ fn field(m: &mut Measurements<f64>, target: Target) -> Option<&mut f64> {
     }
 }
 
-impl<S> FaultySensors<S> {
+/// Readings a sensor fault can corrupt: reading `target` of joint `joint`.
+pub(crate) trait FaultReadings: Copy {
+    fn reading(&mut self, target: Target, joint: usize) -> Option<&mut f64>;
+}
+
+impl FaultReadings for Measurements<f64> {
+    fn reading(&mut self, target: Target, joint: usize) -> Option<&mut f64> {
+        (joint == 0).then(|| field(self, target)).flatten()
+    }
+}
+
+impl<const N: usize> FaultReadings for ArmMeasurements<f64, N> {
+    fn reading(&mut self, target: Target, joint: usize) -> Option<&mut f64> {
+        self.joints.get_mut(joint).and_then(|m| field(m, target))
+    }
+}
+
+/// A sensor model `S` (the rig's or an arm's) with scheduled faults on its
+/// readings `M`. The sensors read every tick as without faults (so the
+/// noise sequence and a fault-free run stay bit for bit what they were).
+#[derive(Clone, Debug)]
+pub(crate) struct FaultySensors<S, M> {
+    sensors: S,
+    faults: Vec<Injected>,
+    /// The reading delivered last tick, for a stale or stuck reading.
+    last: Option<M>,
+}
+
+impl<S, M: FaultReadings> FaultySensors<S, M> {
     pub(crate) fn new(sensors: S, faults: &[PyFault]) -> Self {
         Self {
             sensors,
@@ -421,28 +515,28 @@ impl<S> FaultySensors<S> {
         }
     }
 
-    fn switch(&mut self, i: usize, on: bool) {
+    pub(crate) fn switch(&mut self, i: usize, on: bool) {
         let last = self.last;
         if let Some(f) = self.faults.get_mut(i) {
             f.on = on;
             f.held = match (on, f.kind, f.value, last) {
                 (false, ..) => None,
                 (true, Kind::Stuck, Some(v), _) => Some(v),
-                (true, _, _, Some(mut m)) => field(&mut m, f.target).map(|x| *x),
+                (true, _, _, Some(mut m)) => m.reading(f.target, f.joint).map(|x| *x),
                 _ => None,
             };
         }
     }
 }
 
-impl<S: SensorModel<Measurements<f64>>> SensorModel<Measurements<f64>> for FaultySensors<S> {
-    fn read(&mut self, truth: &Measurements<f64>) -> Measurements<f64> {
+impl<M: FaultReadings, S: SensorModel<M>> SensorModel<M> for FaultySensors<S, M> {
+    fn read(&mut self, truth: &M) -> M {
         let mut m = self.sensors.read(truth);
         let clean = m;
         for f in self.faults.iter_mut().filter(|f| f.on) {
             let mut reference = clean;
-            let now = field(&mut reference, f.target).map(|x| *x);
-            if let (Some(x), Some(now)) = (field(&mut m, f.target), now) {
+            let now = reference.reading(f.target, f.joint).map(|x| *x);
+            if let (Some(x), Some(now)) = (m.reading(f.target, f.joint), now) {
                 *x = match f.kind {
                     Kind::Nan => f64::NAN,
                     Kind::Dropout | Kind::Stuck => *f.held.get_or_insert(now),
@@ -569,14 +663,14 @@ impl Simulated<f64> for FaultyRig {
 /// A reset restarts the loop as `simulate` starts it: `reset()`, then a
 /// bumpless preset of the pressure difference the muscles hold now (the
 /// true one: a rig would read it, once its pressure sensors are sound).
-impl<S, L> RunEvent<FaultyRig, FaultySensors<S>, L> for Event
+impl<S, L> RunEvent<FaultyRig, FaultySensors<S, Measurements<f64>>, L> for Event
 where
     S: SensorModel<Measurements<f64>>,
     L: Startable,
 {
     fn apply(
         &self,
-        sim: &mut Simulator<f64, FaultyRig, FaultySensors<S>>,
+        sim: &mut Simulator<f64, FaultyRig, FaultySensors<S, Measurements<f64>>>,
         control: &mut L,
         state: &<FaultyRig as Plant<f64>>::State,
     ) -> Result<(), pam_core::Error> {

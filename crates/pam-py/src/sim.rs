@@ -4,7 +4,7 @@ use crate::control::cascade::PyCascadeLoop;
 use crate::control::interaction;
 use crate::control::joint::{AnyJointConfig, PyJointLoop};
 use crate::convert::{entries_at, numbers_at, whole, MAX_TICKS};
-use crate::faults::{FaultyRig, FaultySensors, PyFault, Schedule};
+use crate::faults::{Event, FaultyRig, FaultySensors, PyFault, Schedule};
 use crate::objects::{kwargs, object_pymethods, Built};
 use crate::plant::arm::{AnyArm, PyArm};
 use crate::plant::PyRig;
@@ -12,10 +12,10 @@ use crate::{bad, fault_name, KernelError, PA_PER_BAR};
 use nalgebra::SVector;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pam_core::control::cascade::CascadePositionLoop;
-use pam_core::control::joint::JointSpaceConfig;
+use pam_core::control::joint::{JointSpaceConfig, JointSpaceLoop};
 use pam_core::dynamics::MAX_JOINTS;
 use pam_core::pipeline::Loop;
-use pam_core::pipeline::{Actuation, Drives, Measurements, Wrench};
+use pam_core::pipeline::{Actuation, ArmMeasurements, Drives, Measurements, Wrench};
 use pam_core::plant::arm::{Arm, JointActuator};
 use pam_core::plant::rig::RigState;
 use pam_core::real::Finite;
@@ -128,20 +128,80 @@ pub(crate) trait RunEvent<P: Simulated<f64>, S: SensorModel<P::Readings>, L> {
     ) -> Result<(), pam_core::Error>;
 }
 
-/// An arm's change: the wrench (force N, moment N m, base frame) at a
-/// force site from then on.
-impl<const N: usize, S, L> RunEvent<Arm<f64, N>, S, L> for (usize, Wrench<f64>)
+/// A pause in an arm's run: the wrench (force N, moment N m, base frame)
+/// at a force site changes from then on, or a fault starts or ends, or the
+/// loop is reset.
+#[derive(Copy, Clone, Debug)]
+enum ArmEvent {
+    Wrench(usize, Wrench<f64>),
+    Fault(Event),
+}
+
+/// A reset restarts the loop as `simulate_arm` starts it: `reset()`, then
+/// a bumpless preset holding what the joints hold now (each muscle pair's
+/// true pressure difference, each motor's torque) at the angles they are
+/// at, standing still.
+impl<const N: usize, S>
+    RunEvent<Arm<f64, N>, FaultySensors<S, ArmMeasurements<f64, N>>, JointSpaceLoop<f64, N>>
+    for ArmEvent
 where
-    S: SensorModel<<Arm<f64, N> as Simulated<f64>>::Readings>,
+    S: SensorModel<ArmMeasurements<f64, N>>,
 {
     fn apply(
         &self,
-        sim: &mut Simulator<f64, Arm<f64, N>, S>,
-        _: &mut L,
-        _: &<Arm<f64, N> as Plant<f64>>::State,
+        sim: &mut Simulator<f64, Arm<f64, N>, FaultySensors<S, ArmMeasurements<f64, N>>>,
+        control: &mut JointSpaceLoop<f64, N>,
+        state: &<Arm<f64, N> as Plant<f64>>::State,
     ) -> Result<(), pam_core::Error> {
-        sim.plant_mut().set_external_wrench(self.0, self.1)
+        match *self {
+            ArmEvent::Wrench(site, wrench) => sim.plant_mut().set_external_wrench(site, wrench),
+            ArmEvent::Fault(Event::On(i)) => {
+                sim.sensors_mut().switch(i, true);
+                Ok(())
+            }
+            ArmEvent::Fault(Event::Off(i)) => {
+                sim.sensors_mut().switch(i, false);
+                Ok(())
+            }
+            ArmEvent::Fault(Event::Reset) => {
+                control.reset();
+                let truth = sim.plant().true_readings(state);
+                let mut hold = SVector::<f64, N>::zeros();
+                for (((h, j), m), &torque) in hold
+                    .iter_mut()
+                    .zip(sim.plant().joints())
+                    .zip(&truth.joints)
+                    .zip(state.row(2).iter())
+                {
+                    *h = match j.actuator {
+                        JointActuator::Motor(_) => torque,
+                        _ => 0.5 * (m.pressure_down - m.pressure_up),
+                    };
+                }
+                let still = JointTarget {
+                    position: truth.angles(),
+                    velocity: SVector::zeros(),
+                    acceleration: SVector::zeros(),
+                };
+                control.preset(&still, &truth, &hold)
+            }
+        }
     }
+}
+
+/// Adds a run's fault schedule to its trace dict: `fault_windows` (each
+/// fault's start and end, s; None: to the end) and `reset_times` (s), on
+/// the ticks they took effect.
+fn record_schedule(out: &Bound<'_, PyDict>, schedule: &Schedule, ts: f64) -> PyResult<()> {
+    let time = |tick: usize| tick as f64 * ts;
+    let windows: Vec<(f64, Option<f64>)> = schedule
+        .windows
+        .iter()
+        .map(|&(on, off)| (time(on), off.map(time)))
+        .collect();
+    let resets: Vec<f64> = schedule.resets.iter().map(|&k| time(k)).collect();
+    out.set_item("fault_windows", windows)?;
+    out.set_item("reset_times", resets)
 }
 
 /// Most ticks run with the GIL released at a time: between two chunks the
@@ -272,7 +332,7 @@ where
 
 /// Everything `simulate` needs besides the loop.
 struct Scenario<'py> {
-    sim: Simulator<f64, FaultyRig, FaultySensors<Sensors<f64>>>,
+    sim: Simulator<f64, FaultyRig, FaultySensors<Sensors<f64>, Measurements<f64>>>,
     setpoint: Setpoint<f64, SETPOINT_CAPACITY>,
     start: f64,
     /// What set `start`: "initial_angle_deg", or "setpoint" (its first value).
@@ -307,17 +367,7 @@ impl<'py> Scenario<'py> {
             self.progress.as_ref(),
         )?;
         out.set_item("fault", control.fault().map(fault_name))?;
-        let ts = control.sample_time();
-        let time = |tick: usize| tick as f64 * ts;
-        let windows: Vec<(f64, Option<f64>)> = self
-            .schedule
-            .windows
-            .iter()
-            .map(|&(on, off)| (time(on), off.map(time)))
-            .collect();
-        let resets: Vec<f64> = self.schedule.resets.iter().map(|&k| time(k)).collect();
-        out.set_item("fault_windows", windows)?;
-        out.set_item("reset_times", resets)?;
+        record_schedule(&out, &self.schedule, control.sample_time())?;
         Ok(out)
     }
 
@@ -461,6 +511,7 @@ fn simulate<'py>(
         }
     };
     let ticks = ticks.round().max(1.0) as usize;
+    crate::faults::check_for_rig(&faults)?;
     let scenario = Scenario {
         sim: simulator(
             FaultyRig::new(rig.inner, &faults)?,
@@ -804,6 +855,9 @@ struct ArmRun<'py> {
     sensors: (u32, f64, f64, u64),
     /// `(time s, site, wrench)`: the wrench at the site from that time on.
     wrenches: Vec<(f64, usize, Wrench<f64>)>,
+    /// Scheduled sensor faults, and the times (s) the loop is reset.
+    faults: Vec<PyFault>,
+    reset_at: Vec<f64>,
     /// Called as `progress(done, ticks)` between chunks of the run.
     progress: Option<Bound<'py, PyAny>>,
 }
@@ -918,8 +972,10 @@ where
             other => other,
         }))
     })?;
+    crate::faults::check_for_arm(&run.faults, &muscles)?;
     let ticks = ticks.round().max(1.0) as usize;
-    let mut changes = Vec::with_capacity(run.wrenches.len());
+    let schedule = Schedule::new(&run.faults, &run.reset_at, config.ts, ticks)?;
+    let mut events = Vec::with_capacity(run.wrenches.len() + schedule.events.len());
     let mut check = *arm;
     for &(time, site, wrench) in &run.wrenches {
         check.set_external_wrench(site, wrench).map_err(|_| {
@@ -928,8 +984,21 @@ where
                 &format!("site {site} is not a force site of the arm"),
             )
         })?;
-        changes.push(((time / config.ts).ceil() as usize, (site, wrench)));
+        events.push((
+            (time / config.ts).ceil() as usize,
+            ArmEvent::Wrench(site, wrench),
+        ));
     }
+    events.extend(
+        schedule
+            .events
+            .iter()
+            .map(|&(at, e)| (at, ArmEvent::Fault(e))),
+    );
+    // in tick order; at one tick the wrenches first, then the schedule's
+    // order (a fault ends before anything else starts)
+    events.sort_by_key(|(at, _)| *at);
+    let sensors = FaultySensors::new(sensors, &run.faults);
     let mut sim = simulator(*arm, sensors, run.plant_dt, config.ts)?;
     let out = run_traced(
         py,
@@ -939,9 +1008,10 @@ where
         &mut state,
         ticks,
         run.every,
-        &changes,
+        &events,
         run.progress.as_ref(),
     )?;
+    record_schedule(&out, &schedule, config.ts)?;
     out.set_item("fault", control.fault().map(fault_name))?;
     Ok(out)
 }
@@ -963,7 +1033,8 @@ where
 #[pyfunction]
 #[pyo3(signature = (arm, r#loop, trajectory, *, duration, plant_dt = 1e-4, every = 1, cold_start = false,
     initial_deg = None, mean_pressure_bar = 3.0, encoder_bits = 17, pressure_noise_bar = 0.002,
-    wrench_noise = 0.1, seed = 1, wrenches = Vec::new(), progress = None))]
+    wrench_noise = 0.1, seed = 1, wrenches = Vec::new(), faults = Vec::new(), reset_at = Vec::new(),
+    progress = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_arm<'py>(
     py: Python<'py>,
@@ -981,6 +1052,8 @@ fn simulate_arm<'py>(
     wrench_noise: f64,
     seed: i128,
     wrenches: Vec<(f64, i128, Vec<f64>)>,
+    faults: Vec<PyFault>,
+    reset_at: Vec<f64>,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let progress = callable(progress)?;
@@ -1018,6 +1091,8 @@ fn simulate_arm<'py>(
         mean_pressure: mean_pressure_bar,
         sensors: (encoder_bits, pressure_noise_bar, wrench_noise, seed),
         wrenches: events,
+        faults,
+        reset_at,
         progress,
     };
     let mismatch = || bad("loop", "was built for an arm with another number of joints");

@@ -9,7 +9,9 @@ use pam_core::control::joint::{
     ToolPoint,
 };
 use pam_core::control::pressure::FlatnessConfig;
-use pam_core::pipeline::{ArmMeasurements, Loop, Measurements, Wrench, MAX_FORCE_SENSORS};
+use pam_core::pipeline::{
+    ArmMeasurements, Loop, Measurements, SafeState, Wrench, MAX_FORCE_SENSORS,
+};
 use pam_core::presets::seed003::{seed003_flatness, seed003_observer, SEED003_OBSERVER_FEEDBACK};
 use pam_core::sim::setpoint::JointTarget;
 use pyo3::prelude::*;
@@ -93,6 +95,8 @@ struct Options {
     co_contraction_bar: f64,
     /// The joints the observer feeds back on (all when absent).
     observer_feedback: Option<Vec<bool>>,
+    /// What the muscle joints do while a fault is latched.
+    safe_state: SafeState,
 }
 
 /// The scaled seed 000 configuration for `arm` at `pose` (a passive joint
@@ -109,6 +113,7 @@ fn scaled<const N: usize>(
     let mut config = JointSpaceConfig::scaled(arm, &pose, options.ts, &reference, options.factor)
         .map_err(KernelError)?
         .with_feedforward(options.feedforward)
+        .with_safe_state(options.safe_state)
         .with_flatness(options.flatness.map(|f| FlatnessConfig {
             ts: options.ts,
             ..f
@@ -269,7 +274,9 @@ fn step<'py, const N: usize>(
 /// feed-forward torque from the arm's chain on the reference:
 /// `"gravity"` (`g(q_d)`) or `"full"` (`M q_d'' + C q_d' + g`), turned
 /// into pressures through each muscle pair's affine torque model. The
-/// defaults are seed 003's: 0.5 ms, gain factor 0.5.
+/// defaults are seed 003's: 0.5 ms, gain factor 0.5. `safe_state` ("hold_closed",
+/// "vent", "hold_pressure") is every muscle joint's while a fault is latched
+/// (docs/safety.md); motors go to zero torque.
 #[pyclass(name = "JointLoop", module = "pam._pam")]
 pub(crate) struct PyJointLoop {
     pub(crate) config: AnyJointConfig,
@@ -281,7 +288,7 @@ object_pymethods!(PyJointLoop {
     #[new]
     #[pyo3(signature = (arm, *, pose_deg, ts = 0.0005, feedforward = "none", gain_factor = 0.5,
         pressure = "pi", flatness_gain = 60.0, observer_gain = None, tool = None,
-        co_contraction_bar = 3.0, observer_feedback = None))]
+        co_contraction_bar = 3.0, observer_feedback = None, safe_state = "hold_pressure"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -296,6 +303,7 @@ object_pymethods!(PyJointLoop {
         tool: Option<(i128, Bound<'_, PyAny>)>,
         co_contraction_bar: f64,
         observer_feedback: Option<Vec<bool>>,
+        safe_state: &str,
     ) -> PyResult<Self> {
         let built = Built::new(kwargs!(
             py,
@@ -310,7 +318,9 @@ object_pymethods!(PyJointLoop {
             tool,
             co_contraction_bar,
             observer_feedback,
+            safe_state,
         ))?;
+        let safe_state = crate::convert::safe_state(safe_state)?;
         let arm = arm.borrow();
         let observer_gain = match observer_gain {
             None => None,
@@ -349,6 +359,7 @@ object_pymethods!(PyJointLoop {
             tool,
             co_contraction_bar,
             observer_feedback,
+            safe_state,
         };
         let config = match &arm.inner {
             AnyArm::A1(a) => AnyJointConfig::J1(scaled(a, pose_deg, &options)?),
