@@ -1,7 +1,8 @@
 """Scheduled sensor faults on an arm (docs/safety.md, "Fault injection"):
 seed 003's 7-axis arm under its joint-space loop, PI pressure loops and
 seed 003's flatness + observer loop, against every sensor fault kind on a
-muscle joint, a motor joint and a muscle's pressure gauge. Each run:
+muscle joint, a motor joint and a muscle's pressure gauge, and a stuck
+valve. Each run:
 finite plant signals, valve commands in 0..10 V, detection on the tick
 for what the gate can see, the safe state's commands while the fault is
 latched, and tracking again after ``reset_at``."""
@@ -55,13 +56,15 @@ def arm() -> pam.Arm:
     return pam.Arm.seed003()
 
 
-def run(arm: pam.Arm, loop: str, faults: list[pam.Fault], safe_state: str | None = None) -> pam.Run:
+def run(
+    arm: pam.Arm, loop: str, faults: list[pam.Fault], safe_state: str | None = None, duration: float = DURATION
+) -> pam.Run:
     options = dict(LOOPS[loop])
     if safe_state is not None:
         options["safe_state"] = safe_state
     trajectory = pam.JointTrajectory(POSE, ts=0.0005, moves=[(0.1, 0.4, MOVED)])
     return pam.simulate(
-        arm, pam.JointLoop(arm, pose_deg=POSE, **options), trajectory, duration=DURATION,
+        arm, pam.JointLoop(arm, pose_deg=POSE, **options), trajectory, duration=duration,
         faults=faults, reset_at=[RESET], plant_dt=PLANT_DT,
     )
 
@@ -144,6 +147,25 @@ def test_a_stale_angle_is_seen_when_it_comes_back_or_not_at_all(arm, clean, loop
     recovered(r, clean[loop])
 
 
+@pytest.mark.parametrize("loop", list(LOOPS))
+def test_a_stuck_valve_is_not_seen_and_throws_the_joint(arm, loop):
+    """A shoulder valve stuck at 8 V for 0.3 s: no check sees it (the
+    readings stay plausible), the commands stay in range, the shoulder is
+    thrown 30-45 deg (docs/safety.md), and after the reset the loop brings
+    every joint back within 2 deg by the end of a 3 s run (the elbow,
+    thrown too, is the slowest)."""
+    fault = pam.Fault("valve_up", "stuck", at=AT, until=UNTIL, value=8.0, joint=MUSCLE)
+    r = run(arm, loop, [fault], duration=3.0)
+    common_checks(r, arm)
+    (event,) = r.fault_events()
+    assert event.detected is None, event
+    window = (r.time >= AT) & (r.time < RESET)
+    assert 30.0 < np.abs(r.angle_deg[window] - r.setpoint_deg[window]).max() < 45.0
+    assert (r["fault_code"] == 0).all()
+    end = r.time > 2.8
+    assert np.abs(r.angle_deg[end] - r.setpoint_deg[end]).max() < 2.0
+
+
 @pytest.mark.parametrize("safe_state", ["hold_closed", "vent"])
 def test_a_latched_arm_commands_the_chosen_safe_state(arm, safe_state):
     r = run(arm, "pi", [SEEN_AT_ONCE["muscle angle nan"]], safe_state=safe_state)
@@ -174,7 +196,8 @@ def test_the_hold_pressure_keeps_the_arm_up_where_closed_lets_it_sag(arm):
         (pam.Fault("angle", "nan", at=AT), "must name its `joint`"),
         (pam.Fault("angle", "nan", at=AT, joint=7), "joints 0 to 6"),
         (pam.Fault("pressure_up", "nan", at=AT, joint=MOTOR), "has no muscles"),
-        (pam.Fault("valve_up", "stuck", at=AT, value=8.0, joint=MUSCLE), "an arm takes 'angle' faults"),
+        (pam.Fault("valve_up", "stuck", at=AT, value=8.0, joint=MOTOR), "has no muscles"),
+        (pam.Fault("supply", "drop", at=AT, value=1.0, joint=MUSCLE), "an arm takes 'angle' faults"),
         (pam.Fault("load_cell", "nan", at=AT, joint=MUSCLE), "an arm takes 'angle' faults"),
     ],
 )

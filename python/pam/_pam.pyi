@@ -240,8 +240,8 @@ class Fault:
     "supply") fails as ``kind`` ("nan", "dropout", "stuck", "bias", "jump"
     for a sensor; "stuck" for a valve; "drop" for the supply) from ``at``
     until ``until`` (s; None: the end); ``value`` in deg, bar, N or V. On
-    an arm, ``joint`` names the joint whose angle or (muscle) pressure
-    sensor fails."""
+    an arm, ``joint`` names the joint whose angle, or (muscle joint)
+    pressure sensor or valve, fails; a supply drop is the rig's only."""
 
     def __new__(
         cls,

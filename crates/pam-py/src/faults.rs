@@ -11,7 +11,8 @@
 use crate::objects::kwargs;
 use crate::sim::{RunEvent, Startable};
 use crate::{bad, PA_PER_BAR};
-use pam_core::pipeline::{ArmMeasurements, Measurements, MusclePair};
+use pam_core::pipeline::{ArmCommand, ArmMeasurements, Measurements, MusclePair};
+use pam_core::plant::arm::{Arm, ArmState};
 use pam_core::presets::seed000::Seed000Rig;
 use pam_core::sim::integrate::Plant;
 use pam_core::sim::sensors::SensorModel;
@@ -103,9 +104,8 @@ impl Target {
 /// `"valve_down"`): `"stuck"` at `value` volts whatever the loop commands.
 /// `"supply"`: `"drop"` by `value` bar. Units of `value`: deg for the
 /// angle, bar for pressures and the supply, N for the load cell, V for a
-/// valve. On an arm a fault names its `joint` (0-based) and takes the
-/// sensor targets `"angle"`, `"pressure_up"` and `"pressure_down"` (the
-/// pressures of a muscle joint).
+/// valve. On an arm a fault names its `joint` (0-based): `"angle"` on any
+/// joint, the pressures and valves on a muscle joint (no supply drop).
 #[pyclass(name = "Fault", module = "pam._pam")]
 #[derive(Copy, Clone, Debug)]
 pub(crate) struct PyFault {
@@ -425,9 +425,9 @@ pub(crate) fn check_for_rig(faults: &[PyFault]) -> PyResult<()> {
 }
 
 /// Refuses the faults an arm cannot take: each must name one of its
-/// joints (`muscles[j]` says whether joint `j` has muscles) and a sensor:
-/// its angle, or a muscle joint's pressure. Valve and supply faults are
-/// injected on the rig only.
+/// joints (`muscles[j]` says whether joint `j` has muscles) and what fails
+/// there: its angle, or a muscle joint's pressure sensor or valve. A
+/// supply drop is injected on the rig only.
 pub(crate) fn check_for_arm(faults: &[PyFault], muscles: &[bool]) -> PyResult<()> {
     for (i, f) in faults.iter().enumerate() {
         let Some(j) = f.joint else {
@@ -450,15 +450,17 @@ pub(crate) fn check_for_arm(faults: &[PyFault], muscles: &[bool]) -> PyResult<()
         })?;
         let fits = match f.target {
             Target::Angle => true,
-            Target::PressureUp | Target::PressureDown => muscle,
-            _ => false,
+            Target::PressureUp | Target::PressureDown | Target::ValveUp | Target::ValveDown => {
+                muscle
+            }
+            Target::LoadCell | Target::Supply => false,
         };
         if !fits {
             return Err(bad(
                 "faults",
                 &format!(
-                    "[{i}]: an arm takes 'angle' faults, and 'pressure_up'/'pressure_down' on a muscle joint \
-                     (got '{}' on joint {j}{})",
+                    "[{i}]: an arm takes 'angle' faults, and 'pressure_up'/'pressure_down'/'valve_up'/\
+                     'valve_down' on a muscle joint (got '{}' on joint {j}{})",
                     name_of(&TARGETS, f.target),
                     if muscle { "" } else { ", which has no muscles" }
                 ),
@@ -687,5 +689,76 @@ where
                 control.preset(0.5 * (held.pressure_down - held.pressure_up))
             }
         }
+    }
+}
+
+/// An arm with scheduled valve faults: a muscle joint's valve stuck at a
+/// voltage whatever the loop commands.
+#[derive(Clone, Debug)]
+pub(crate) struct FaultyArm<const N: usize> {
+    arm: Arm<f64, N>,
+    faults: Vec<Injected>,
+}
+
+impl<const N: usize> FaultyArm<N> {
+    pub(crate) fn new(arm: Arm<f64, N>, faults: &[PyFault]) -> Self {
+        Self {
+            arm,
+            faults: injected(faults),
+        }
+    }
+
+    pub(crate) fn arm(&self) -> &Arm<f64, N> {
+        &self.arm
+    }
+
+    pub(crate) fn arm_mut(&mut self) -> &mut Arm<f64, N> {
+        &mut self.arm
+    }
+
+    pub(crate) fn switch(&mut self, i: usize, on: bool) {
+        if let Some(f) = self.faults.get_mut(i) {
+            f.on = on;
+        }
+    }
+}
+
+impl<const N: usize> Plant<f64> for FaultyArm<N> {
+    type State = ArmState<f64, N>;
+    type Input = ArmCommand<f64, N>;
+    /// The arm's derivatives with a stuck valve's voltage in place of the
+    /// command to it.
+    fn derivatives(&self, state: &Self::State, command: &ArmCommand<f64, N>) -> Self::State {
+        let mut command = *command;
+        for f in self.faults.iter().filter(|f| f.on) {
+            if let (Some(joint), Some(v)) = (command.joints.get_mut(f.joint), f.value) {
+                match f.target {
+                    Target::ValveUp => joint.valve.up = v,
+                    Target::ValveDown => joint.valve.down = v,
+                    _ => {}
+                }
+            }
+        }
+        self.arm.derivatives(state, &command)
+    }
+}
+
+impl<const N: usize> Simulated<f64> for FaultyArm<N> {
+    type Readings = ArmMeasurements<f64, N>;
+    const SIGNALS: &'static [Signal] = <Arm<f64, N> as Simulated<f64>>::SIGNALS;
+    fn true_readings(&self, state: &Self::State) -> ArmMeasurements<f64, N> {
+        self.arm.true_readings(state)
+    }
+    fn record(&self, state: &Self::State, truth: &ArmMeasurements<f64, N>, row: &mut Row<'_, f64>) {
+        Simulated::record(&self.arm, state, truth, row);
+    }
+    fn start(&mut self, state: &Self::State) {
+        Simulated::start(&mut self.arm, state);
+    }
+    fn after_step(&mut self, state: &Self::State) {
+        self.arm.after_step(state);
+    }
+    fn fastest_time_constant(&self) -> Option<f64> {
+        self.arm.fastest_time_constant()
     }
 }

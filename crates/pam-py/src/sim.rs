@@ -4,7 +4,7 @@ use crate::control::cascade::PyCascadeLoop;
 use crate::control::interaction;
 use crate::control::joint::{AnyJointConfig, PyJointLoop};
 use crate::convert::{entries_at, numbers_at, whole, MAX_TICKS};
-use crate::faults::{Event, FaultyRig, FaultySensors, PyFault, Schedule};
+use crate::faults::{Event, FaultyArm, FaultyRig, FaultySensors, PyFault, Schedule};
 use crate::objects::{kwargs, object_pymethods, Built};
 use crate::plant::arm::{AnyArm, PyArm};
 use crate::plant::PyRig;
@@ -142,25 +142,25 @@ enum ArmEvent {
 /// true pressure difference, each motor's torque) at the angles they are
 /// at, standing still.
 impl<const N: usize, S>
-    RunEvent<Arm<f64, N>, FaultySensors<S, ArmMeasurements<f64, N>>, JointSpaceLoop<f64, N>>
+    RunEvent<FaultyArm<N>, FaultySensors<S, ArmMeasurements<f64, N>>, JointSpaceLoop<f64, N>>
     for ArmEvent
 where
     S: SensorModel<ArmMeasurements<f64, N>>,
 {
     fn apply(
         &self,
-        sim: &mut Simulator<f64, Arm<f64, N>, FaultySensors<S, ArmMeasurements<f64, N>>>,
+        sim: &mut Simulator<f64, FaultyArm<N>, FaultySensors<S, ArmMeasurements<f64, N>>>,
         control: &mut JointSpaceLoop<f64, N>,
         state: &<Arm<f64, N> as Plant<f64>>::State,
     ) -> Result<(), pam_core::Error> {
         match *self {
-            ArmEvent::Wrench(site, wrench) => sim.plant_mut().set_external_wrench(site, wrench),
-            ArmEvent::Fault(Event::On(i)) => {
-                sim.sensors_mut().switch(i, true);
-                Ok(())
+            ArmEvent::Wrench(site, wrench) => {
+                sim.plant_mut().arm_mut().set_external_wrench(site, wrench)
             }
-            ArmEvent::Fault(Event::Off(i)) => {
-                sim.sensors_mut().switch(i, false);
+            ArmEvent::Fault(Event::On(i) | Event::Off(i)) => {
+                let on = matches!(self, ArmEvent::Fault(Event::On(_)));
+                sim.plant_mut().switch(i, on);
+                sim.sensors_mut().switch(i, on);
                 Ok(())
             }
             ArmEvent::Fault(Event::Reset) => {
@@ -169,7 +169,7 @@ where
                 let mut hold = SVector::<f64, N>::zeros();
                 for (((h, j), m), &torque) in hold
                     .iter_mut()
-                    .zip(sim.plant().joints())
+                    .zip(sim.plant().arm().joints())
                     .zip(&truth.joints)
                     .zip(state.row(2).iter())
                 {
@@ -999,7 +999,12 @@ where
     // order (a fault ends before anything else starts)
     events.sort_by_key(|(at, _)| *at);
     let sensors = FaultySensors::new(sensors, &run.faults);
-    let mut sim = simulator(*arm, sensors, run.plant_dt, config.ts)?;
+    let mut sim = simulator(
+        FaultyArm::new(*arm, &run.faults),
+        sensors,
+        run.plant_dt,
+        config.ts,
+    )?;
     let out = run_traced(
         py,
         &mut sim,
