@@ -276,14 +276,20 @@ impl<T: Real> JointSpec<T> {
 /// A rotation taking `e_z` to the unit vector `a` (the smallest one; a half
 /// turn about `x` for `a = -e_z`). The angle is `atan2(|e_z x a|, e_z . a)`,
 /// accurate for axes a hair off `e_z` too (an `acos` of the dot product,
-/// as `rotation_between` takes, rounds an angle of 2e-9 rad to zero).
-fn rotation_to_axis<T: Real>(a: &Vector3<T>) -> UnitQuaternion<T> {
+/// as `rotation_between` takes, rounds an angle of 2e-9 rad to zero). The
+/// rotation axis is normalised after scaling by its largest component: for
+/// an `a` within 1e-154 of `+/- e_z` the squared norm of `e_z x a` is
+/// subnormal, and dividing by its square root gave an axis (and a
+/// quaternion) up to 8e-7 off unit length.
+pub(crate) fn rotation_to_axis<T: Real>(a: &Vector3<T>) -> UnitQuaternion<T> {
     let z = Vector3::z();
     let cross = z.cross(a);
     let sin = cross.norm();
     let cos = z.dot(a);
-    if sin > T::zero() {
-        UnitQuaternion::from_axis_angle(&Unit::new_unchecked(cross / sin), sin.atan2(cos))
+    let largest = cross.amax();
+    if largest > T::zero() {
+        let axis = Unit::new_normalize(cross / largest);
+        UnitQuaternion::from_axis_angle(&axis, sin.atan2(cos))
     } else if cos > T::zero() {
         UnitQuaternion::identity()
     } else {

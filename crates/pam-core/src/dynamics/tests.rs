@@ -1020,3 +1020,25 @@ fn inverse_kinematics_names_what_it_cannot_do() {
         .unwrap();
     assert!(sol.error <= 1e-5);
 }
+
+/// A joint axis within 1e-154 of `-e_z` (a subnormal squared cross
+/// product, found by a random Python test) still gives a unit quaternion
+/// taking `e_z` onto the axis; so do the exact and near `+/- e_z`.
+#[test]
+fn rotation_to_a_nearly_vertical_axis_is_unit() {
+    for a in [
+        Vector3::<f64>::new(0.0, 1.3e-159, -1.0),
+        Vector3::new(2e-170, -1e-160, 1.0),
+        Vector3::new(1e-9, 0.0, -1.0),
+        Vector3::new(0.0, 0.0, 1.0),
+        Vector3::new(0.0, 0.0, -1.0),
+    ] {
+        let a = a.normalize();
+        let q: UnitQuaternion<f64> = super::chain::rotation_to_axis(&a);
+        assert!(
+            (q.as_ref().norm() - 1.0).abs() < 4.0 * f64::EPSILON,
+            "{a:?}: {q:?}"
+        );
+        assert!((q * Vector3::z() - a).norm() < 4.0 * f64::EPSILON, "{a:?}");
+    }
+}
