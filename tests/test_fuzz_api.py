@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import pam
 from pam import _pam
@@ -70,16 +72,15 @@ def params(fn: Callable[..., Any]) -> list[inspect.Parameter]:
     return [p for p in sig.parameters.values() if p.name not in ("self", "cls", "args", "kwargs")]
 
 
-def call(label: str, fn: Callable[..., Any], name: str, value: Any) -> str:
-    """``fn`` with ``name`` set to ``value`` and its other required
-    parameters valid; positional-or-keyword ones passed by keyword. Returns
-    the outcome: "ok", "value" (a ValueError) or "type" (a TypeError)."""
+def call_with(label: str, fn: Callable[..., Any], values: dict[str, Any]) -> str:
+    """``fn`` with the parameters in ``values`` set to them and its other
+    required parameters valid: the outcome as for ``call``."""
     valid = {**VALID, **VALID_FOR.get(label, {})}
     kwargs: dict[str, Any] = {}
     positional: list[Any] = []
     for p in params(fn):
-        if p.name == name:
-            v = value
+        if p.name in values:
+            v = values[p.name]
         elif p.default is inspect.Parameter.empty:
             v = valid.get(p.name, 1.0)
         else:
@@ -95,8 +96,15 @@ def call(label: str, fn: Callable[..., Any], name: str, value: Any) -> str:
     except TypeError:
         return "type"
     except BaseException as e:  # noqa: BLE001
-        pytest.fail(f"{label}({name}={value!r}) raised {type(e).__name__}: {e}")
+        pytest.fail(f"{label}(**{values!r}) raised {type(e).__name__}: {e}")
     return "ok"
+
+
+def call(label: str, fn: Callable[..., Any], name: str, value: Any) -> str:
+    """``fn`` with ``name`` set to ``value`` and its other required
+    parameters valid; positional-or-keyword ones passed by keyword. Returns
+    the outcome: "ok", "value" (a ValueError) or "type" (a TypeError)."""
+    return call_with(label, fn, {name: value})
 
 
 def instance(cls: type) -> Any:
@@ -156,6 +164,26 @@ def test_hostile_arguments_give_a_result_or_a_named_error():
             outcomes.setdefault(label, set()).add(call(label, fn, name, value))
     unreached = sorted(label for label, seen in outcomes.items() if seen == {"type"})
     assert not unreached, unreached
+
+
+#: Entry points with at least two parameters, for the combined fuzz.
+MULTI = [(label, fn) for label, fn in ENTRY_POINTS if len(params(fn)) >= 2]
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.data())
+def test_several_hostile_arguments_at_once(data):
+    """Hypothesis draws an entry point and a hostile or valid value for
+    each of its parameters at once (the matrix above varies one at a
+    time): still a result or a named error, never a crash."""
+    label, fn = data.draw(st.sampled_from(MULTI), label="entry point")
+    valid = {**VALID, **VALID_FOR.get(label, {})}
+    values = {}
+    for p in params(fn):
+        choices = [*HOSTILE, valid.get(p.name, 1.0)]
+        if data.draw(st.booleans(), label=f"{p.name} set"):
+            values[p.name] = data.draw(st.sampled_from(choices), label=p.name)
+    call_with(label, fn, values)
 
 
 RUN_OPTIONS = ["duration", "plant_dt", "initial_angle_deg", "encoder_pulses_per_turn", "pressure_noise_bar", "seed"]
