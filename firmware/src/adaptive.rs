@@ -19,8 +19,8 @@ use pam_core::presets::seed002::{seed002_model, Seed002Adaptive};
 use crate::rls::{PAM_RLS_FILLING, PAM_RLS_FROZEN, PAM_RLS_REJECTED, PAM_RLS_UPDATED};
 use crate::rst::{PamRstLaw, PAM_DESIGN_HIGH, PAM_DESIGN_MINIMUM, PAM_RST_CAPACITY};
 use crate::{
-    checked, checked_mut, fault_code, invalidate, sample_fault, usable, Handle,
-    PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_OK,
+    checked, invalidate, scalar_fault, scalar_preset, scalar_reset, scalar_step, usable, Handle,
+    ScalarLaw, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_OK,
 };
 
 /// Parameters of seed 002's model `[a1, a2, a3, b0, b1, b2, d]`
@@ -101,6 +101,27 @@ union Storage {
 // `pam_adaptive_init` sets the magic word, in the write that stores the loop.
 unsafe impl Handle for PamAdaptive {
     const MAGIC: u32 = MAGIC_INIT;
+}
+
+impl ScalarLaw for PamAdaptive {
+    fn fault_mut(&mut self) -> &mut i32 {
+        &mut self.fault
+    }
+    fn fault(&self) -> i32 {
+        self.fault
+    }
+    fn safe_command(&self) -> f32 {
+        self.safe_command
+    }
+    fn step_law(&mut self, r: f32, y: f32) -> f32 {
+        self.adaptive_mut().step(r, y)
+    }
+    fn preset_law(&mut self, u: f32) -> Result<(), pam_core::Error> {
+        self.adaptive_mut().preset(u)
+    }
+    fn reset_law(&mut self) {
+        self.adaptive_mut().reset();
+    }
 }
 
 impl PamAdaptive {
@@ -302,25 +323,8 @@ pub unsafe extern "C" fn pam_adaptive_step(
     y: f32,
     command: *mut f32,
 ) -> i32 {
-    if !usable(command) {
-        return PAM_ERR_BAD_POINTER;
-    }
     // SAFETY: forwarded from this function's contract.
-    let a = match unsafe { checked_mut(a) } {
-        Ok(a) => a,
-        Err(code) => return code,
-    };
-    if a.fault == PAM_OK {
-        a.fault = fault_code(sample_fault(r, y));
-    }
-    let u = if a.fault == PAM_OK {
-        a.adaptive_mut().step(r, y)
-    } else {
-        a.safe_command
-    };
-    // SAFETY: non-null, aligned, writable by the contract; a raw write.
-    unsafe { command.write(u) };
-    a.fault
+    unsafe { scalar_step(a, r, y, command) }
 }
 
 /// Bumpless start at the duty `u` (limited to 0..1): with `r = y` the next
@@ -334,14 +338,7 @@ pub unsafe extern "C" fn pam_adaptive_step(
 #[no_mangle]
 pub unsafe extern "C" fn pam_adaptive_preset(a: *mut PamAdaptive, u: f32) -> i32 {
     // SAFETY: forwarded from this function's contract.
-    let a = match unsafe { checked_mut(a) } {
-        Ok(a) => a,
-        Err(code) => return code,
-    };
-    match a.adaptive_mut().preset(u) {
-        Ok(()) => PAM_OK,
-        Err(_) => PAM_ERR_INVALID_ARG,
-    }
+    unsafe { scalar_preset(a, u) }
 }
 
 /// Back to Table 3's model and law, empty histories, at rest at duty 0,
@@ -353,13 +350,7 @@ pub unsafe extern "C" fn pam_adaptive_preset(a: *mut PamAdaptive, u: f32) -> i32
 #[no_mangle]
 pub unsafe extern "C" fn pam_adaptive_reset(a: *mut PamAdaptive) -> i32 {
     // SAFETY: forwarded from this function's contract.
-    let a = match unsafe { checked_mut(a) } {
-        Ok(a) => a,
-        Err(code) => return code,
-    };
-    a.adaptive_mut().reset();
-    a.fault = PAM_OK;
-    PAM_OK
+    unsafe { scalar_reset(a) }
 }
 
 /// The latched fault: [`PAM_OK`], a positive `PAM_FAULT_*` code, or a
@@ -370,10 +361,7 @@ pub unsafe extern "C" fn pam_adaptive_reset(a: *mut PamAdaptive) -> i32 {
 #[no_mangle]
 pub unsafe extern "C" fn pam_adaptive_fault(a: *const PamAdaptive) -> i32 {
     // SAFETY: forwarded from this function's contract.
-    match unsafe { checked(a) } {
-        Ok(a) => a.fault,
-        Err(code) => code,
-    }
+    unsafe { scalar_fault(a) }
 }
 
 /// The `PAM_REDESIGN_*` code of a step's redesign.

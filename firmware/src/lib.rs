@@ -159,6 +159,100 @@ fn sample_fault(reference: f32, measurement: f32) -> Option<Fault> {
     }
 }
 
+/// A handle of a scalar sampled law (the RST controller, the adaptive
+/// loop): one reference and one measurement in, one command out, a latched
+/// fault code and the command held while it is latched. Its C entries
+/// step, preset, reset and read the fault through [`scalar_step`],
+/// [`scalar_preset`], [`scalar_reset`] and [`scalar_fault`].
+trait ScalarLaw: Handle {
+    /// The latched `PAM_FAULT_*` code (`PAM_OK` while running).
+    fn fault_mut(&mut self) -> &mut i32;
+    fn fault(&self) -> i32;
+    /// The command while a fault is latched.
+    fn safe_command(&self) -> f32;
+    /// The law's own sample (no fault latched).
+    fn step_law(&mut self, reference: f32, measurement: f32) -> f32;
+    /// The law's bumpless preset to the command `u`.
+    fn preset_law(&mut self, u: f32) -> Result<(), pam_core::Error>;
+    /// The law's reset (histories cleared).
+    fn reset_law(&mut self);
+}
+
+/// One sample of `h`: latches [`sample_fault`]'s fault, writes the law's
+/// command (or the safe command while a fault is latched) to `command`,
+/// returns the latched fault or a negative code for a bad pointer.
+///
+/// # Safety
+/// `h` must be null or point to a handle that is zero-filled or was passed
+/// to its init function; `command` null or writable; nothing else may
+/// access `*h` during the call.
+unsafe fn scalar_step<H: ScalarLaw>(h: *mut H, r: f32, y: f32, command: *mut f32) -> i32 {
+    if !usable(command) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    // SAFETY: forwarded from this function's contract.
+    let h = match unsafe { checked_mut(h) } {
+        Ok(h) => h,
+        Err(code) => return code,
+    };
+    if h.fault() == PAM_OK {
+        *h.fault_mut() = fault_code(sample_fault(r, y));
+    }
+    let u = if h.fault() == PAM_OK {
+        h.step_law(r, y)
+    } else {
+        h.safe_command()
+    };
+    // SAFETY: non-null, aligned, writable by the contract; a raw write.
+    unsafe { command.write(u) };
+    h.fault()
+}
+
+/// Bumpless start of `h` at the command `u`; a latched fault stays.
+/// [`PAM_OK`], [`PAM_ERR_INVALID_ARG`] for a NaN or infinite `u` (nothing
+/// changed), or a negative code for a bad or uninitialised `h`.
+///
+/// # Safety
+/// As for [`scalar_step`].
+unsafe fn scalar_preset<H: ScalarLaw>(h: *mut H, u: f32) -> i32 {
+    // SAFETY: forwarded from this function's contract.
+    let h = match unsafe { checked_mut(h) } {
+        Ok(h) => h,
+        Err(code) => return code,
+    };
+    match h.preset_law(u) {
+        Ok(()) => PAM_OK,
+        Err(_) => PAM_ERR_INVALID_ARG,
+    }
+}
+
+/// Resets `h`'s law and clears its latched fault.
+///
+/// # Safety
+/// As for [`scalar_step`].
+unsafe fn scalar_reset<H: ScalarLaw>(h: *mut H) -> i32 {
+    // SAFETY: forwarded from this function's contract.
+    let h = match unsafe { checked_mut(h) } {
+        Ok(h) => h,
+        Err(code) => return code,
+    };
+    h.reset_law();
+    *h.fault_mut() = PAM_OK;
+    PAM_OK
+}
+
+/// `h`'s latched fault, or a negative code for a bad or uninitialised `h`.
+///
+/// # Safety
+/// As for [`scalar_step`], except that `*h` is only read.
+unsafe fn scalar_fault<H: ScalarLaw>(h: *const H) -> i32 {
+    // SAFETY: forwarded from this function's contract.
+    match unsafe { checked(h) } {
+        Ok(h) => h.fault(),
+        Err(code) => code,
+    }
+}
+
 /// The `len` floats at `p` (a C array), or the code to return: a null or
 /// misaligned `p` is [`PAM_ERR_BAD_POINTER`], a length of 0 or above `max`
 /// [`PAM_ERR_INVALID_ARG`].

@@ -19,8 +19,9 @@ use pam_core::linear::poly::Poly;
 use pam_core::presets::seed002::SEED002_SAMPLE_TIME;
 
 use crate::{
-    c_array, checked, checked_mut, fault_code, invalidate, sample_fault, usable, Handle,
-    PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
+    c_array, checked, invalidate, scalar_fault, scalar_preset, scalar_reset, scalar_step, usable,
+    Handle, ScalarLaw, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG,
+    PAM_ERR_INVALID_TS, PAM_OK,
 };
 
 /// Coefficients a polynomial holds (`PAM_RST_CAPACITY`), degree 11 at most:
@@ -86,6 +87,27 @@ union Storage {
 // `build_into` sets the magic word, in the write that stores the controller.
 unsafe impl Handle for PamRst {
     const MAGIC: u32 = MAGIC_INIT;
+}
+
+impl ScalarLaw for PamRst {
+    fn fault_mut(&mut self) -> &mut i32 {
+        &mut self.fault
+    }
+    fn fault(&self) -> i32 {
+        self.fault
+    }
+    fn safe_command(&self) -> f32 {
+        self.safe_command
+    }
+    fn step_law(&mut self, r: f32, y: f32) -> f32 {
+        self.rst_mut().step(r, y)
+    }
+    fn preset_law(&mut self, u: f32) -> Result<(), pam_core::Error> {
+        self.rst_mut().preset(u)
+    }
+    fn reset_law(&mut self) {
+        self.rst_mut().reset();
+    }
 }
 
 impl PamRst {
@@ -444,25 +466,8 @@ pub unsafe extern "C" fn pam_rst_init_design(
 /// writable `float`. Nothing else may access `*c` during the call.
 #[no_mangle]
 pub unsafe extern "C" fn pam_rst_step(c: *mut PamRst, r: f32, y: f32, command: *mut f32) -> i32 {
-    if !usable(command) {
-        return PAM_ERR_BAD_POINTER;
-    }
     // SAFETY: forwarded from this function's contract.
-    let c = match unsafe { checked_mut(c) } {
-        Ok(c) => c,
-        Err(code) => return code,
-    };
-    if c.fault == PAM_OK {
-        c.fault = fault_code(sample_fault(r, y));
-    }
-    let u = if c.fault == PAM_OK {
-        c.rst_mut().step(r, y)
-    } else {
-        c.safe_command
-    };
-    // SAFETY: non-null, aligned, writable by the contract; a raw write.
-    unsafe { command.write(u) };
-    c.fault
+    unsafe { scalar_step(c, r, y, command) }
 }
 
 /// Bumpless start at the command `u` (limited): the applied-command
@@ -477,14 +482,7 @@ pub unsafe extern "C" fn pam_rst_step(c: *mut PamRst, r: f32, y: f32, command: *
 #[no_mangle]
 pub unsafe extern "C" fn pam_rst_preset(c: *mut PamRst, u: f32) -> i32 {
     // SAFETY: forwarded from this function's contract.
-    let c = match unsafe { checked_mut(c) } {
-        Ok(c) => c,
-        Err(code) => return code,
-    };
-    match c.rst_mut().preset(u) {
-        Ok(()) => PAM_OK,
-        Err(_) => PAM_ERR_INVALID_ARG,
-    }
+    unsafe { scalar_preset(c, u) }
 }
 
 /// Clears the histories (at rest at `u = 0`) and any latched fault; the
@@ -495,13 +493,7 @@ pub unsafe extern "C" fn pam_rst_preset(c: *mut PamRst, u: f32) -> i32 {
 #[no_mangle]
 pub unsafe extern "C" fn pam_rst_reset(c: *mut PamRst) -> i32 {
     // SAFETY: forwarded from this function's contract.
-    let c = match unsafe { checked_mut(c) } {
-        Ok(c) => c,
-        Err(code) => return code,
-    };
-    c.rst_mut().reset();
-    c.fault = PAM_OK;
-    PAM_OK
+    unsafe { scalar_reset(c) }
 }
 
 /// The latched fault: [`PAM_OK`], a positive `PAM_FAULT_*` code, or a
@@ -512,10 +504,7 @@ pub unsafe extern "C" fn pam_rst_reset(c: *mut PamRst) -> i32 {
 #[no_mangle]
 pub unsafe extern "C" fn pam_rst_fault(c: *const PamRst) -> i32 {
     // SAFETY: forwarded from this function's contract.
-    match unsafe { checked(c) } {
-        Ok(c) => c.fault,
-        Err(code) => code,
-    }
+    unsafe { scalar_fault(c) }
 }
 
 /// The controller's law into `*out`. Returns [`PAM_OK`] or a negative
