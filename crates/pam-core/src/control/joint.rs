@@ -1125,11 +1125,22 @@ mod tests {
         );
     }
 
-    #[test]
-    fn a_bad_reading_of_one_joint_holds_every_joint() {
+    /// The seed 003 arm at rest in a pose that loads joints 1 and 3, its
+    /// pose and state.
+    fn seed003_at_rest() -> (
+        Arm<f64, SEED003_JOINTS>,
+        SVector<f64, SEED003_JOINTS>,
+        crate::plant::arm::ArmState<f64, SEED003_JOINTS>,
+    ) {
         let arm = seed003_arm::<f64>().unwrap();
         let q = SVector::<f64, SEED003_JOINTS>::from([0.0, 0.4, 0.0, 0.6, 0.0, 0.2, 0.0]);
         let (x, _) = arm.equilibrium(&q, 3e5).unwrap();
+        (arm, q, x)
+    }
+
+    #[test]
+    fn a_bad_reading_of_one_joint_holds_every_joint() {
+        let (arm, q, x) = seed003_at_rest();
         let mut meas = arm.true_readings(&x);
         let mut control = seed003_control(&q)
             .unwrap()
@@ -1169,9 +1180,7 @@ mod tests {
     /// joint 1 moving latches nothing.
     #[test]
     fn a_frozen_muscle_encoder_is_caught_while_other_joints_move() {
-        let arm = seed003_arm::<f64>().unwrap();
-        let q = SVector::<f64, SEED003_JOINTS>::from([0.0, 0.4, 0.0, 0.6, 0.0, 0.2, 0.0]);
-        let (x, _) = arm.equilibrium(&q, 3e5).unwrap();
+        let (arm, q, x) = seed003_at_rest();
         let base = arm.true_readings(&x);
         let mut far = target(q);
         far.position[1] += 0.5;
@@ -1218,9 +1227,7 @@ mod tests {
     /// fixed safe command.
     #[test]
     fn the_arm_holds_its_last_pressures_on_a_fault() {
-        let arm = seed003_arm::<f64>().unwrap();
-        let q = SVector::<f64, SEED003_JOINTS>::from([0.0, 0.4, 0.0, 0.6, 0.0, 0.2, 0.0]);
-        let (x, _) = arm.equilibrium(&q, 3e5).unwrap();
+        let (arm, q, x) = seed003_at_rest();
         let meas = arm.true_readings(&x);
         let config = seed003_control(&q)
             .unwrap()
