@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from pam import _pam
+from pam.plot import save
 from pam.run import Run, simulate
 
 #: The study's timeline (s): a hold at 40 deg, a move to 45 deg at 20
@@ -166,8 +167,15 @@ class FaultStudy:
             ax.set_ylabel("angle [deg]")
             ax.set_xlabel("time [s]")
             valves = ax.twinx()
-            valves.plot(t[window], run["valve_up"][window], "C1", lw=1, label="valve up")
-            valves.plot(t[window], run["valve_down"][window], "C2", lw=1, label="valve down")
+            valves.plot(t[window], run["valve_up"][window], "C1", lw=1, label="valve up command")
+            valves.plot(t[window], run["valve_down"][window], "C2", lw=1, label="valve down command")
+            for injection in run.injected:
+                f = injection.fault
+                if f.target.startswith("valve") and f.value is not None:
+                    end = injection.end if injection.end is not None else t[-1]
+                    color = "C1" if f.target == "valve_up" else "C2"
+                    valves.hlines(f.value, injection.start, end, colors=color, linestyles="--", lw=1.5,
+                                  label="stuck valve's voltage")
             valves.set_ylim(-0.5, 14.0)
             valves.set_ylabel("valve [V]")
             ax.axvspan(AT, UNTIL, color="C3", alpha=0.10, label="fault")
@@ -183,10 +191,7 @@ class FaultStudy:
                 more = valves.get_legend_handles_labels()
                 ax.legend(handles[0] + more[0], handles[1] + more[1], loc="upper left", fontsize=7, ncol=4)
         fig.suptitle("Scheduled faults on the seed 000 rig, cascade loop (hold pressure), 3 kg tip")
-        if path is not None:
-            Path(path).parent.mkdir(parents=True, exist_ok=True)
-            fig.savefig(path, dpi=110)
-        return fig
+        return save(fig, path)
 
 
 def study(**_: object) -> FaultStudy:
