@@ -25,22 +25,23 @@ PLANT_DT = 5e-4
 
 def fault_kinds(at: float = AT, until: float | None = UNTIL) -> dict[str, _pam.Fault]:
     """One fault of each kind, by label."""
-    F = _pam.Fault
-    w = {"at": at, "until": until}
+    def F(target: str, kind: str, value: float | None = None) -> _pam.Fault:  # noqa: N802
+        return _pam.Fault(target, kind, at=at, until=until, value=value)
+
     return {
-        "angle nan": F("angle", "nan", **w),
-        "angle dropout": F("angle", "dropout", **w),
-        "angle stuck 41 deg": F("angle", "stuck", value=41.0, **w),
-        "angle bias 0.5 deg": F("angle", "bias", value=0.5, **w),
-        "angle jump 5 deg": F("angle", "jump", value=5.0, **w),
-        "p_up nan": F("pressure_up", "nan", **w),
-        "p_up dropout": F("pressure_up", "dropout", **w),
-        "p_up stuck 2 bar": F("pressure_up", "stuck", value=2.0, **w),
-        "p_up bias 0.3 bar": F("pressure_up", "bias", value=0.3, **w),
-        "p_up jump -5 bar": F("pressure_up", "jump", value=-5.0, **w),
-        "load cell nan": F("load_cell", "nan", **w),
-        "valve_up stuck 8 V": F("valve_up", "stuck", value=8.0, **w),
-        "supply drop 3 bar": F("supply", "drop", value=3.0, **w),
+        "angle nan": F("angle", "nan"),
+        "angle dropout": F("angle", "dropout"),
+        "angle stuck 41 deg": F("angle", "stuck", value=41.0),
+        "angle bias 0.5 deg": F("angle", "bias", value=0.5),
+        "angle jump 5 deg": F("angle", "jump", value=5.0),
+        "p_up nan": F("pressure_up", "nan"),
+        "p_up dropout": F("pressure_up", "dropout"),
+        "p_up stuck 2 bar": F("pressure_up", "stuck", value=2.0),
+        "p_up bias 0.3 bar": F("pressure_up", "bias", value=0.3),
+        "p_up jump -5 bar": F("pressure_up", "jump", value=-5.0),
+        "load cell nan": F("load_cell", "nan"),
+        "valve_up stuck 8 V": F("valve_up", "stuck", value=8.0),
+        "supply drop 3 bar": F("supply", "drop", value=3.0),
     }
 
 
