@@ -18,7 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,7 +45,8 @@ MOVE_DURATION = 0.5
 HOLD_DURATION = 6.0
 #: The window before the move over which the steady-state error is taken (s).
 STEADY_WINDOW = 0.5
-FEEDFORWARDS = ("none", "gravity", "full")
+FeedForwardName = Literal["none", "gravity", "full"]
+FEEDFORWARDS: tuple[FeedForwardName, ...] = ("none", "gravity", "full")
 
 
 def joint_errors_deg(run: Run) -> FloatArray:
@@ -174,7 +175,7 @@ class HoldStudy:
         return save(fig, path)
 
 
-def arm7_hold(feedforwards: Sequence[str] = FEEDFORWARDS, *, duration: float = HOLD_DURATION, **_: object) -> HoldStudy:
+def arm7_hold(feedforwards: Sequence[FeedForwardName] = FEEDFORWARDS, *, duration: float = HOLD_DURATION, **_: object) -> HoldStudy:
     """Seed 003 7-axis arm: hold a pose, then move joint 2; gravity feed-forward on and off.
 
     Cold start (the loop's integrators at zero, the arm at rest held by the
@@ -185,7 +186,7 @@ def arm7_hold(feedforwards: Sequence[str] = FEEDFORWARDS, *, duration: float = H
     target = list(HOLD_POSE_DEG)
     target[MOVED_JOINT] += MOVE_DEG
     trajectory = _pam.JointTrajectory(list(HOLD_POSE_DEG), moves=[(MOVE_TIME, MOVE_DURATION, target)])
-    runs = {}
+    runs: dict[str, Run] = {}
     for ff in feedforwards:
         loop = _pam.JointLoop(arm, pose_deg=list(HOLD_POSE_DEG), feedforward=ff)
         runs[ff] = simulate(

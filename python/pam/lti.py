@@ -29,7 +29,7 @@ from pam import _pam
 from pam.urdf import _error
 
 if TYPE_CHECKING:
-    import control
+    import control  # type: ignore[import-untyped]
 
 FloatArray = NDArray[np.float64]
 

@@ -642,7 +642,7 @@ MAP_FORCES = (10.0, 20.0, 30.0, 40.0, 50.0)
 MAP_FORCE_BAND = 1.5
 
 
-def force_map_point(tip_mass: float, force: float) -> tuple[dict[str, float], Run]:
+def force_map_point(tip_mass: float, force: float) -> tuple[dict[str, Any], Run]:
     """One Fig. 11 collision (light-load position tuning, Table 1 force
     gains) at ``tip_mass`` (kg) pushing ``force`` (N), and its figures:
     the settled estimate and its largest error over the last second, the
@@ -801,7 +801,7 @@ def position_loop_margin(tip_mass: float) -> tuple[float, float, float]:
     and 50 Hz, that frequency (Hz), and the largest closed-loop pole modulus
     (> 1: unstable). NaN without python-control."""
     try:
-        import control  # noqa: F401
+        import control  # type: ignore[import-untyped]  # noqa: F401
     except ImportError:
         return float("nan"), float("nan"), float("nan")
     from pam.lti import linearize

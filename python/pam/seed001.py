@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import OptimizeResult
+from scipy.optimize import OptimizeResult  # type: ignore[import-untyped]
 
 from pam import _pam
 from pam.plot import save
@@ -250,7 +250,7 @@ def rst_study(*, noise_std: float = 2e-3, samples: int = 2000, seed: int = 3) ->
         return _pam.RstController(a, b, am, ts=TS, demand_filter_hz=DEMAND_FILTER_HZ if filtered else None)
 
     def characteristic_roots(c: _pam.RstController) -> NDArray[np.complex128]:
-        char = np.polynomial.polynomial.polyadd(np.convolve(a, c.r), np.convolve(b, c.g))
+        char: FloatArray = np.polynomial.polynomial.polyadd(np.convolve(a, c.r), np.convolve(b, c.g))
         return _pam.poly_roots(char)
 
     n = 300

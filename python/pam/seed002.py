@@ -141,7 +141,7 @@ class Frequency:
         """(magnitude dB, unwrapped phase deg) of ``controller``'s loop gain on
         ``hz`` by scipy.signal.freqz from the same polynomials (in z^-1, the
         order freqz takes), independently of the kernel's evaluation."""
-        from scipy.signal import freqz
+        from scipy.signal import freqz  # type: ignore[import-untyped]
 
         _, h = freqz(
             _pam.poly_mul(B, controller.g),
@@ -341,7 +341,7 @@ def adaptive_study() -> AdaptiveStudy:
     """Square-wave (and smoothed) tracking through the supply and load
     changes with the minimum- and high-order designs, then sinusoids at
     0.15, 0.31 and 0.62 Hz (Fig. 13)."""
-    t = np.arange(int(round(ADAPTIVE_DURATION / TS))) * TS
+    t: FloatArray = np.arange(int(round(ADAPTIVE_DURATION / TS)), dtype=np.float64) * TS
     reference = square_wave(t)
     runs: dict[str, tuple[FloatArray, FloatArray]] = {}
     counters: dict[str, dict[str, int]] = {}
