@@ -19,8 +19,8 @@ use pam_core::presets::seed002::{seed002_model, Seed002Adaptive};
 use crate::rls::{PAM_RLS_FILLING, PAM_RLS_FROZEN, PAM_RLS_REJECTED, PAM_RLS_UPDATED};
 use crate::rst::{PamRstLaw, PAM_DESIGN_HIGH, PAM_DESIGN_MINIMUM, PAM_RST_CAPACITY};
 use crate::{
-    checked, invalidate, scalar_fault, scalar_preset, scalar_reset, scalar_step, usable, Handle,
-    ScalarLaw, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_OK,
+    checked, invalidate, scalar_fault, scalar_preset, scalar_reset, scalar_step, usable, write_out,
+    Handle, ScalarLaw, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_OK,
 };
 
 /// Parameters of seed 002's model `[a1, a2, a3, b0, b1, b2, d]`
@@ -235,12 +235,8 @@ fn build(options: &PamAdaptiveOptions) -> Result<Adaptive, i32> {
 /// `out` must be null or point to a writable `PamAdaptiveOptions`.
 #[no_mangle]
 pub unsafe extern "C" fn pam_adaptive_options_default(out: *mut PamAdaptiveOptions) -> i32 {
-    if !usable(out) {
-        return PAM_ERR_BAD_POINTER;
-    }
-    // SAFETY: non-null, aligned, writable by the contract; a raw write.
-    unsafe { out.write(PamAdaptiveOptions::seed002()) };
-    PAM_OK
+    // SAFETY: forwarded from this function's contract.
+    unsafe { write_out(out, PamAdaptiveOptions::seed002()) }
 }
 
 /// Builds seed 002's adaptive loop (25 ms, the duty cycle 0..1 out, the

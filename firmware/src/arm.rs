@@ -36,8 +36,8 @@ use pam_core::sim::setpoint::JointTarget;
 use pam_core::Real;
 
 use crate::{
-    checked, checked_mut, fault_code, invalidate, safe_state, safe_state_flag, usable, Handle,
-    PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
+    checked, checked_mut, fault_code, invalidate, safe_state, safe_state_flag, usable, write_out,
+    Handle, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
 };
 
 /// Joints of the arm (`PAM_ARM7_JOINTS`).
@@ -517,12 +517,8 @@ pub unsafe extern "C" fn pam_arm7_init_options(
 /// `out` must be null or point to a writable `PamArm7Options`.
 #[no_mangle]
 pub unsafe extern "C" fn pam_arm7_options_default(out: *mut PamArm7Options) -> i32 {
-    if !usable(out) {
-        return PAM_ERR_BAD_POINTER;
-    }
-    // SAFETY: non-null, aligned, writable by the contract; a raw write.
-    unsafe { out.write(PamArm7Options::seed003()) };
-    PAM_OK
+    // SAFETY: forwarded from this function's contract.
+    unsafe { write_out(out, PamArm7Options::seed003()) }
 }
 
 /// One tick: the joint targets and the arm's readings in, the command out

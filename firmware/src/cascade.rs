@@ -9,8 +9,8 @@ use pam_core::pipeline::{Loop, Measurements};
 
 use crate::{
     checked, checked_mut, fault_code, invalidate, safe_state, safe_state_flag, tick_into, usable,
-    Handle, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
-    PAM_SAFE_HOLD_CLOSED,
+    write_out, Handle, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG,
+    PAM_ERR_INVALID_TS, PAM_OK, PAM_SAFE_HOLD_CLOSED,
 };
 
 /// `sizeof(PamCascade)` as the C header spells it (`PAM_CASCADE_SIZE`).
@@ -211,12 +211,8 @@ pub unsafe extern "C" fn pam_cascade_init_options(
 /// `out` must be null or point to a writable `PamCascadeOptions`.
 #[no_mangle]
 pub unsafe extern "C" fn pam_cascade_options_default(out: *mut PamCascadeOptions) -> i32 {
-    if !usable(out) {
-        return PAM_ERR_BAD_POINTER;
-    }
-    // SAFETY: non-null, aligned, writable by the contract; a raw write.
-    unsafe { out.write(PamCascadeOptions::seed000()) };
-    PAM_OK
+    // SAFETY: forwarded from this function's contract.
+    unsafe { write_out(out, PamCascadeOptions::seed000()) }
 }
 
 /// One tick of the loop: set-point and joint angle (rad), gauge pressures

@@ -22,8 +22,8 @@ use pam_core::sim::setpoint::Setpoint;
 
 use crate::{
     checked, checked_mut, fault_code, invalidate, safe_state, safe_state_flag, tick_into, usable,
-    Handle, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG, PAM_ERR_INVALID_TS, PAM_OK,
-    PAM_SAFE_HOLD_CLOSED,
+    write_out, Handle, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG,
+    PAM_ERR_INVALID_TS, PAM_OK, PAM_SAFE_HOLD_CLOSED,
 };
 
 /// `sizeof(PamHybrid)` as the C header spells it (`PAM_HYBRID_SIZE`).
@@ -320,12 +320,8 @@ pub unsafe extern "C" fn pam_hybrid_init_options(
 /// `out` must be null or point to a writable `PamHybridOptions`.
 #[no_mangle]
 pub unsafe extern "C" fn pam_hybrid_options_default(out: *mut PamHybridOptions) -> i32 {
-    if !usable(out) {
-        return PAM_ERR_BAD_POINTER;
-    }
-    // SAFETY: non-null, aligned, writable by the contract; a raw write.
-    unsafe { out.write(PamHybridOptions::seed000()) };
-    PAM_OK
+    // SAFETY: forwarded from this function's contract.
+    unsafe { write_out(out, PamHybridOptions::seed000()) }
 }
 
 /// Bumpless start: the position PID outputs the pressure difference

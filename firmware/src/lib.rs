@@ -159,6 +159,21 @@ fn sample_fault(reference: f32, measurement: f32) -> Option<Fault> {
     }
 }
 
+/// Writes `value` to `out` (an options struct's defaults): [`PAM_OK`], or
+/// [`PAM_ERR_BAD_POINTER`] for a null or misaligned `out`, with nothing
+/// written.
+///
+/// # Safety
+/// `out` must be null or point to a writable `T`.
+unsafe fn write_out<T>(out: *mut T, value: T) -> i32 {
+    if !usable(out) {
+        return PAM_ERR_BAD_POINTER;
+    }
+    // SAFETY: non-null, aligned, writable by the contract; a raw write.
+    unsafe { out.write(value) };
+    PAM_OK
+}
+
 /// A handle of a scalar sampled law (the RST controller, the adaptive
 /// loop): one reference and one measurement in, one command out, a latched
 /// fault code and the command held while it is latched. Its C entries

@@ -12,8 +12,8 @@ use pam_core::estimate::identify::{
 };
 
 use crate::{
-    c_array, checked, checked_mut, fault_code, invalidate, usable, Handle, PAM_ERR_BAD_POINTER,
-    PAM_ERR_INVALID_ARG, PAM_OK,
+    c_array, checked, checked_mut, fault_code, invalidate, usable, write_out, Handle,
+    PAM_ERR_BAD_POINTER, PAM_ERR_INVALID_ARG, PAM_OK,
 };
 use nalgebra::SVector;
 use pam_core::pipeline::Fault;
@@ -202,12 +202,8 @@ fn build(options: &PamRlsOptions, theta0: &[f32]) -> Result<Estimator, i32> {
 /// `out` must be null or point to a writable `PamRlsOptions`.
 #[no_mangle]
 pub unsafe extern "C" fn pam_rls_options_default(out: *mut PamRlsOptions) -> i32 {
-    if !usable(out) {
-        return PAM_ERR_BAD_POINTER;
-    }
-    // SAFETY: non-null, aligned, writable by the contract; a raw write.
-    unsafe { out.write(PamRlsOptions::seed002()) };
-    PAM_OK
+    // SAFETY: forwarded from this function's contract.
+    unsafe { write_out(out, PamRlsOptions::seed002()) }
 }
 
 /// Builds the estimator of `*options` starting at the parameters `theta0`

@@ -20,7 +20,7 @@ use pam_core::presets::seed002::SEED002_SAMPLE_TIME;
 
 use crate::{
     c_array, checked, invalidate, scalar_fault, scalar_preset, scalar_reset, scalar_step, usable,
-    Handle, ScalarLaw, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG,
+    write_out, Handle, ScalarLaw, PAM_ERR_BAD_POINTER, PAM_ERR_CONFIG, PAM_ERR_INVALID_ARG,
     PAM_ERR_INVALID_TS, PAM_OK,
 };
 
@@ -325,12 +325,8 @@ unsafe fn build_into(out: *mut PamRst, built: Result<(Rst, f32), i32>) -> i32 {
 /// `out` must be null or point to a writable `PamRstOptions`.
 #[no_mangle]
 pub unsafe extern "C" fn pam_rst_options_default(out: *mut PamRstOptions) -> i32 {
-    if !usable(out) {
-        return PAM_ERR_BAD_POINTER;
-    }
-    // SAFETY: non-null, aligned, writable by the contract; a raw write.
-    unsafe { out.write(PamRstOptions::seed002()) };
-    PAM_OK
+    // SAFETY: forwarded from this function's contract.
+    unsafe { write_out(out, PamRstOptions::seed002()) }
 }
 
 /// Builds the controller `R u = H r - G y` of the given `F`, `G`, `H`
