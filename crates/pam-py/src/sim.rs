@@ -15,7 +15,7 @@ use pam_core::control::cascade::CascadePositionLoop;
 use pam_core::control::joint::{JointSpaceConfig, JointSpaceLoop};
 use pam_core::dynamics::MAX_JOINTS;
 use pam_core::pipeline::Loop;
-use pam_core::pipeline::{Actuation, ArmMeasurements, Drives, Measurements, Wrench};
+use pam_core::pipeline::{Actuation, ArmCommand, ArmMeasurements, Drives, Measurements, Wrench};
 use pam_core::plant::arm::{Arm, JointActuator};
 use pam_core::plant::rig::RigState;
 use pam_core::real::Finite;
@@ -139,20 +139,77 @@ enum ArmEvent {
     Fault(Event),
 }
 
+/// A loop `simulate_arm` can run on an `N`-joint arm. Besides ticking, it
+/// starts bumplessly: [`ArmLoop::preset_at`] makes its first command hold
+/// `hold` (per joint: a muscle pair's pressure difference, Pa; a motor's
+/// torque, N m) at the readings `meas`, tracking `setpoint`.
+pub(crate) trait ArmLoop<const N: usize>:
+    Loop<f64, Measurements = ArmMeasurements<f64, N>, Command = ArmCommand<f64, N>> + Send
+{
+    fn preset_at(
+        &mut self,
+        setpoint: &Self::Setpoint,
+        meas: &ArmMeasurements<f64, N>,
+        hold: &SVector<f64, N>,
+    ) -> Result<(), pam_core::Error>;
+    /// The set-point that holds the arm still where `meas` says it is.
+    fn still(&self, meas: &ArmMeasurements<f64, N>) -> Self::Setpoint;
+}
+
+impl<const N: usize> ArmLoop<N> for JointSpaceLoop<f64, N> {
+    fn preset_at(
+        &mut self,
+        setpoint: &JointTarget<f64, N>,
+        meas: &ArmMeasurements<f64, N>,
+        hold: &SVector<f64, N>,
+    ) -> Result<(), pam_core::Error> {
+        self.preset(setpoint, meas, hold)
+    }
+    fn still(&self, meas: &ArmMeasurements<f64, N>) -> JointTarget<f64, N> {
+        JointTarget {
+            position: meas.angles(),
+            velocity: SVector::zeros(),
+            acceleration: SVector::zeros(),
+        }
+    }
+}
+
+/// What each joint of `arm` holds in `state` (see [`ArmLoop::preset_at`]):
+/// a muscle pair's pressure difference (Pa) from `truth`, a motor's torque.
+fn holding<const N: usize>(
+    arm: &Arm<f64, N>,
+    state: &<Arm<f64, N> as Plant<f64>>::State,
+    truth: &ArmMeasurements<f64, N>,
+) -> SVector<f64, N> {
+    let mut hold = SVector::<f64, N>::zeros();
+    for (((h, j), m), &torque) in hold
+        .iter_mut()
+        .zip(arm.joints())
+        .zip(&truth.joints)
+        .zip(state.row(2).iter())
+    {
+        *h = match j.actuator {
+            JointActuator::Motor(_) => torque,
+            _ => 0.5 * (m.pressure_down - m.pressure_up),
+        };
+    }
+    hold
+}
+
 /// A reset restarts the loop as `simulate_arm` starts it: `reset()`, then
 /// a bumpless preset holding what the joints hold now (each muscle pair's
 /// true pressure difference, each motor's torque) at the angles they are
 /// at, standing still.
-impl<const N: usize, S>
-    RunEvent<FaultyArm<N>, FaultySensors<S, ArmMeasurements<f64, N>>, JointSpaceLoop<f64, N>>
+impl<const N: usize, S, L> RunEvent<FaultyArm<N>, FaultySensors<S, ArmMeasurements<f64, N>>, L>
     for ArmEvent
 where
     S: SensorModel<ArmMeasurements<f64, N>>,
+    L: ArmLoop<N>,
 {
     fn apply(
         &self,
         sim: &mut Simulator<f64, FaultyArm<N>, FaultySensors<S, ArmMeasurements<f64, N>>>,
-        control: &mut JointSpaceLoop<f64, N>,
+        control: &mut L,
         state: &<Arm<f64, N> as Plant<f64>>::State,
     ) -> Result<(), pam_core::Error> {
         match *self {
@@ -168,24 +225,9 @@ where
             ArmEvent::Fault(Event::Reset) => {
                 control.reset();
                 let truth = sim.plant().true_readings(state);
-                let mut hold = SVector::<f64, N>::zeros();
-                for (((h, j), m), &torque) in hold
-                    .iter_mut()
-                    .zip(sim.plant().arm().joints())
-                    .zip(&truth.joints)
-                    .zip(state.row(2).iter())
-                {
-                    *h = match j.actuator {
-                        JointActuator::Motor(_) => torque,
-                        _ => 0.5 * (m.pressure_down - m.pressure_up),
-                    };
-                }
-                let still = JointTarget {
-                    position: truth.angles(),
-                    velocity: SVector::zeros(),
-                    acceleration: SVector::zeros(),
-                };
-                control.preset(&still, &truth, &hold)
+                let hold = holding(sim.plant().arm(), state, &truth);
+                let still = control.still(&truth);
+                control.preset_at(&still, &truth, &hold)
             }
         }
     }
@@ -934,7 +976,7 @@ object_pymethods!(PyJointTrajectory {
 });
 
 /// Options of an arm run (besides the arm, the loop and the trajectory).
-struct ArmRun<'py> {
+pub(crate) struct ArmRun<'py> {
     duration: f64,
     plant_dt: f64,
     every: usize,
@@ -977,9 +1019,8 @@ fn run_arm<'py, const N: usize>(
     }
 }
 
-/// Runs `config`'s loop on `arm` along `reference` (which starts at
-/// `start`) from rest at equilibrium (GIL released); the trace by name,
-/// plus `fault`.
+/// Runs `config`'s loop on `arm` from rest along `reference`, which
+/// starts at `start_target` (the start angles unless `initial_deg`).
 fn run_arm_on<'py, const N: usize, R>(
     py: Python<'py>,
     arm: &Arm<f64, N>,
@@ -991,8 +1032,31 @@ fn run_arm_on<'py, const N: usize, R>(
 where
     R: Reference<f64, Value = JointTarget<f64, N>> + Send,
 {
-    let ticks =
-        pam_core::error::positive("duration", run.duration).map_err(KernelError)? / config.ts;
+    let control = config.build().map_err(KernelError)?;
+    let start = start_target.position;
+    run_arm_loop(py, arm, control, reference, start_target, start, run)
+}
+
+/// Runs `control` on `arm` along `reference` from rest at equilibrium (GIL
+/// released); the trace by name, plus `fault`. The arm starts at
+/// `start_q` (rad) unless `run.initial` says otherwise, and the loop,
+/// unless `run.cold_start`, bumplessly at `start_setpoint` holding what
+/// the joints hold there.
+pub(crate) fn run_arm_loop<'py, const N: usize, L, R>(
+    py: Python<'py>,
+    arm: &Arm<f64, N>,
+    mut control: L,
+    reference: &mut R,
+    start_setpoint: L::Setpoint,
+    start_q: SVector<f64, N>,
+    run: &ArmRun<'py>,
+) -> PyResult<Bound<'py, PyDict>>
+where
+    L: ArmLoop<N>,
+    R: Reference<f64, Value = L::Setpoint> + Send,
+{
+    let ts = control.sample_time();
+    let ticks = pam_core::error::positive("duration", run.duration).map_err(KernelError)? / ts;
     let width = N as f64 * 16.0;
     if ticks > MAX_TICKS as f64 || ticks * width / run.every as f64 > MAX_TRACE_VALUES {
         return Err(bad(
@@ -1013,7 +1077,7 @@ where
             }
             SVector::from_iterator(q.iter().map(|d| d.to_radians()))
         }
-        None => start_target.position,
+        None => start_q,
     };
     let (mut state, dp) = arm
         .equilibrium(&start, run.mean_pressure * PA_PER_BAR)
@@ -1033,8 +1097,8 @@ where
                 what,
             )
         })?;
-    let mut control = config.build().map_err(KernelError)?;
     if !run.cold_start {
+        // the equilibrium's own dP (bit for bit what it set), each motor's torque
         let mut hold = dp;
         for ((h, j), &torque) in hold.iter_mut().zip(arm.joints()).zip(state.row(2).iter()) {
             if let JointActuator::Motor(_) = j.actuator {
@@ -1042,7 +1106,7 @@ where
             }
         }
         control
-            .preset(&start_target, &arm.true_readings(&state), &hold)
+            .preset_at(&start_setpoint, &arm.true_readings(&state), &hold)
             .map_err(KernelError)?;
     }
     let (bits, pressure_noise, wrench_noise, seed) = run.sensors;
@@ -1063,7 +1127,7 @@ where
     })?;
     crate::faults::check_for_arm(&run.faults, &muscles)?;
     let ticks = ticks.round().max(1.0) as usize;
-    let schedule = Schedule::new(&run.faults, &run.reset_at, config.ts, ticks)?;
+    let schedule = Schedule::new(&run.faults, &run.reset_at, ts, ticks)?;
     let mut events = Vec::with_capacity(run.wrenches.len() + schedule.events.len());
     let mut check = *arm;
     for &(time, site, wrench) in &run.wrenches {
@@ -1073,10 +1137,7 @@ where
                 &format!("site {site} is not a force site of the arm"),
             )
         })?;
-        events.push((
-            (time / config.ts).ceil() as usize,
-            ArmEvent::Wrench(site, wrench),
-        ));
+        events.push(((time / ts).ceil() as usize, ArmEvent::Wrench(site, wrench)));
     }
     events.extend(
         schedule
@@ -1088,12 +1149,7 @@ where
     // order (a fault ends before anything else starts)
     events.sort_by_key(|(at, _)| *at);
     let sensors = FaultySensors::new(sensors, &run.faults);
-    let mut sim = simulator(
-        FaultyArm::new(*arm, &run.faults),
-        sensors,
-        run.plant_dt,
-        config.ts,
-    )?;
+    let mut sim = simulator(FaultyArm::new(*arm, &run.faults), sensors, run.plant_dt, ts)?;
     let out = run_traced(
         py,
         &mut sim,
@@ -1106,7 +1162,7 @@ where
         &events,
         run.progress.as_ref(),
     )?;
-    record_schedule(&out, &schedule, config.ts)?;
+    record_schedule(&out, &schedule, ts)?;
     out.set_item("fault", control.fault().map(fault_name))?;
     Ok(out)
 }
