@@ -78,20 +78,37 @@ impl<T: Real, const N: usize> TaskImpedance<T, N> {
         qd: &SVector<T, N>,
         state: &TaskState<T, N>,
     ) -> Result<SVector<T, N>, Error> {
+        self.torques_with_force(chain, q, qd, state, &SVector::zeros())
+    }
+
+    /// Eq. (1)'s torques with a commanded task force `u` (N, N m) added
+    /// to each axis' impedance, `M_i a_i = K_i e_i + B_i e_i' + F_i + u_i`,
+    /// but not to the `- J^T F_int` term that cancels the measured
+    /// interaction: the arm then pushes the environment with `u` at rest
+    /// (the force axes of [`crate::task::hybrid_stage`]).
+    pub fn torques_with_force(
+        &self,
+        chain: &SerialChain<T, N>,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+        state: &TaskState<T, N>,
+        commanded: &SVector<T, N>,
+    ) -> Result<SVector<T, N>, Error> {
         let velocity = state.jacobian * qd;
         let mut accel = SVector::<T, N>::zeros();
         for (i, a) in accel.iter_mut().enumerate() {
-            let (Some(imp), Some(&e), Some(&v0), Some(&v), Some(&f)) = (
+            let (Some(imp), Some(&e), Some(&v0), Some(&v), Some(&f), Some(&u)) = (
                 self.axes.get(i),
                 state.position_error.get(i),
                 state.velocity_reference.get(i),
                 velocity.get(i),
                 state.interaction.get(i),
+                commanded.get(i),
             ) else {
                 continue;
             };
             // Eq. (13) solved for the acceleration: -(1/M)(-(K e + B e' + F)).
-            *a = -imp.actuator_torque(T::one(), T::zero(), e, v0 - v, f);
+            *a = -imp.actuator_torque(T::one(), T::zero(), e, v0 - v, f + u);
         }
         let qdd = state
             .jacobian

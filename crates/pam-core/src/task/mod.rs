@@ -16,6 +16,7 @@
 pub mod admittance;
 pub mod feedforward;
 pub mod fusion;
+pub mod hybrid_stage;
 pub mod impedance;
 pub mod kinematics;
 pub mod pid;

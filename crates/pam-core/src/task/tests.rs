@@ -23,7 +23,8 @@ use crate::control::pid::PidConfig;
 use crate::dynamics::{ExternalWrench, IkConfig, JointKind, JointSpec, LinkInertia, SerialChain};
 use crate::error::Error;
 use crate::pipeline::{
-    ArmMeasurements, Chain, ControlLoop, Loop, Measurements, Stage, Wrench, MAX_FORCE_SENSORS,
+    ArmCommand, ArmMeasurements, Chain, ControlLoop, Loop, Measurements, Stage, Wrench,
+    MAX_FORCE_SENSORS,
 };
 use nalgebra::{
     Isometry3, Matrix2, Matrix3, SMatrix, SVector, Translation3, UnitQuaternion, Vector2, Vector3,
@@ -1084,4 +1085,152 @@ fn the_fig10_stage_chains_with_the_joint_space_stage() {
         );
     }
     assert!(control.fault().is_none());
+}
+
+// ---------------------------------------------------------------- the hybrid task stage
+
+use super::hybrid_stage::{HybridPath, HybridTarget, HybridTaskConfig};
+use crate::sim::setpoint::Reference;
+
+/// Seed 001's arm: x force-controlled (a wall normal to x), z on position.
+fn hybrid_config(force_kp: f64, force_ki: f64) -> HybridTaskConfig<f64, 2> {
+    let ts = 0.001;
+    HybridTaskConfig {
+        model: seed001(1.0),
+        tool: hand(),
+        axes: xz(),
+        impedance: TaskImpedance::new([
+            Impedance {
+                stiffness: 0.0,
+                damping: 40.0,
+                inertia: 2.0,
+            },
+            Impedance {
+                stiffness: 400.0,
+                damping: 60.0,
+                inertia: 2.0,
+            },
+        ])
+        .unwrap(),
+        selection: Selection {
+            position: [false, true],
+        },
+        force: [pid(force_kp, force_ki, 0.0, ts); 2],
+        site: 1,
+        ts,
+    }
+}
+
+#[test]
+fn hybrid_stage_holds_gravity_and_pushes_with_the_set_force() {
+    let q = SVector::<f64, 2>::new(0.3, 0.9);
+    let mut stage = hybrid_config(0.0, 0.0).build().unwrap();
+    let x = stage.task_position(&q).unwrap();
+    let j = xz().jacobian(&seed001(1.0), &q, &hand()).unwrap();
+    let g = seed001(1.0).gravity_torques(&q);
+    // At the position demand, at rest, the wall pushing back with exactly
+    // the demanded 15 N: the target impedance has nothing to accelerate,
+    // so the torques are gravity plus J^T of the 15 N the arm exerts.
+    let target = HybridTarget {
+        position: x,
+        velocity: SVector::zeros(),
+        force: SVector::<f64, 2>::new(15.0, 0.0),
+    };
+    let on_arm = Wrench::from([-15.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let tau = stage.step(target, &arm_readings(&q, on_arm)).motor_torque;
+    let want = g + j.transpose() * SVector::<f64, 2>::new(15.0, 0.0);
+    assert!((tau - want).norm() < 1e-10, "{tau} vs {want}");
+    // Out of contact the force axis accelerates at f_d / M (from rest):
+    // forward dynamics under the torques gives it, the position axis 0.
+    let mut stage = hybrid_config(0.0, 0.0).build().unwrap();
+    let tau = stage
+        .step(target, &arm_readings(&q, Wrench::zeros()))
+        .motor_torque;
+    let qdd = seed001(1.0)
+        .forward_dynamics(&q, &SVector::zeros(), &tau, None)
+        .unwrap();
+    let xdd = j * qdd;
+    assert!(
+        (xdd[0] - 15.0 / 2.0).abs() < 1e-9 && xdd[1].abs() < 1e-9,
+        "{xdd}"
+    );
+}
+
+#[test]
+fn hybrid_stage_force_pid_adds_to_the_set_force_and_faults_are_nan() {
+    // A PI on the force error: the wall pushes back 10 N for a 15 N demand,
+    // so the commanded force is 15 + kp (15 - 10) on the first tick.
+    let q = SVector::<f64, 2>::new(0.3, 0.9);
+    let kp = 0.5;
+    let mut stage = hybrid_config(kp, 0.0).build().unwrap();
+    let x = stage.task_position(&q).unwrap();
+    let target = HybridTarget {
+        position: x,
+        velocity: SVector::zeros(),
+        force: SVector::<f64, 2>::new(15.0, 0.0),
+    };
+    let on_arm = Wrench::from([-10.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let tau = stage.step(target, &arm_readings(&q, on_arm)).motor_torque;
+    let chain = seed001(1.0);
+    let j = xz().jacobian(&chain, &q, &hand()).unwrap();
+    // a_x = (F_int + u) / M with u = 15 + 0.5 * 5, F_int = -10
+    let ax = (-10.0 + 15.0 + kp * 5.0) / 2.0;
+    let qdd = j.try_inverse().unwrap() * SVector::<f64, 2>::new(ax, 0.0);
+    let want = chain
+        .inverse_dynamics(&q, &SVector::zeros(), &qdd, None)
+        .unwrap()
+        - j.transpose() * SVector::<f64, 2>::new(-10.0, 0.0);
+    assert!((tau - want).norm() < 1e-9, "{tau} vs {want}");
+    // Stretched straight, J is singular: NaN, for the gate to latch.
+    let straight = SVector::<f64, 2>::new(0.3, 0.0);
+    let out = stage.step(target, &arm_readings(&straight, on_arm));
+    assert!(out.motor_torque.iter().all(|t| t.is_nan()));
+    // behind a ControlLoop the NaN latches a fault and the safe command holds
+    let mut control = ControlLoop::new(
+        hybrid_config(kp, 0.0).build().unwrap(),
+        0.001,
+        ArmCommand::uniform(0.0),
+    )
+    .unwrap();
+    let cmd = control.tick(target, &arm_readings(&straight, on_arm));
+    assert!(control.fault().is_some() && cmd.motor_torque.iter().all(|t| *t == 0.0));
+}
+
+#[test]
+fn hybrid_stage_checks_its_configuration_and_its_path() {
+    let mut c = hybrid_config(0.0, 0.0);
+    c.axes = TaskAxes::new([true, false, false, false, true, false]).unwrap();
+    assert_eq!(c.build().unwrap_err(), Error::Inconsistent("axes"));
+    let mut c = hybrid_config(0.0, 0.0);
+    c.site = MAX_FORCE_SENSORS;
+    assert_eq!(c.build().unwrap_err(), Error::OutOfRange("site"));
+    let mut c = hybrid_config(0.0, 0.0);
+    c.tool.link = 2;
+    assert_eq!(c.build().unwrap_err(), Error::OutOfRange("link"));
+    let mut c = hybrid_config(0.0, 0.0);
+    c.force[1] = pid(1.0, 0.0, 0.0, 0.002);
+    assert_eq!(c.build().unwrap_err(), Error::Inconsistent("ts"));
+    let t = |x: f64| HybridTarget {
+        position: SVector::<f64, 2>::new(x, 0.0),
+        velocity: SVector::<f64, 2>::new(1.0, 0.0),
+        force: SVector::zeros(),
+    };
+    assert_eq!(
+        HybridPath::<f64, 2>::new(&[], 0.01).unwrap_err(),
+        Error::BufferLength("samples")
+    );
+    assert_eq!(
+        HybridPath::new(&[t(f64::NAN)], 0.01).unwrap_err(),
+        Error::NonFinite("samples")
+    );
+    let samples = [t(1.0), t(2.0)];
+    let mut path = HybridPath::new(&samples, 0.01).unwrap();
+    assert_eq!(path.next_value(), t(1.0));
+    assert_eq!(path.next_value(), t(2.0));
+    // after the end: the last position, at rest
+    let held = path.next_value();
+    assert_eq!(
+        (held.position, held.velocity),
+        (t(2.0).position, SVector::zeros())
+    );
 }

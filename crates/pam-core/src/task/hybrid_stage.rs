@@ -1,0 +1,292 @@
+//! Hybrid position/force control in task space as the [`Stage`] of a
+//! torque-driven arm's loop: seed 000's eq. (1) impedance law (Pujana-Arrese
+//! et al., *Position/force control of a 1-DoF set-up powered by pneumatic
+//! muscles*, section 3) on the position-controlled task axes and an
+//! explicit force loop on the others, split by Raibert and Craig's
+//! selection matrix (*Hybrid position/force control of manipulators*,
+//! 1981): the multi-DoF form of the rig's hybrid supervisor, which switches
+//! its one axis between the two.
+//!
+//! Per task axis `i` (SI task units: m, N), with `F_int` the environment's
+//! force on the tool along the axis, `v = (J q')_i`:
+//!
+//! ```text
+//! position axis (s_i = 1):  M_i a_i = K_i (x_d - x) + B_i (v_d - v) + F_int        eq. (1)
+//! force axis    (s_i = 0):  M_i a_i = -B_i v + F_int + u_f,
+//!                           u_f = f_d + PID(f_d - f),   f = -F_int
+//! ```
+//!
+//! and the torques are eq. (1)'s `I J^-1 (a - J' q') + C + S - J^T F_int`
+//! ([`TaskImpedance::torques_with_force`]). On a force axis the arm then
+//! behaves as the target mass and damper pushed by `u_f + F_int`: at rest
+//! it exerts `f = u_f` on the environment, so with the PID's integral the
+//! force it exerts settles at the set-point `f_d` even where the model is
+//! wrong. `f_d` is the force the arm is to exert (pam's sign for the
+//! environment's force is the other, docs/task-space.md).
+//!
+//! Decisions: position rows of the tool only (`Inconsistent("axes")` for
+//! an angular one), as many task axes as joints (`J` square); the joint
+//! velocity is the backward difference of the angle readings (zero on the
+//! first tick); a singular `J` ([`MAX_CONDITION`]) or a non-finite result is a NaN command, so
+//! the loop's gate latches its fault and holds the safe command.
+
+use crate::control::joint::ToolPoint;
+use crate::control::pid::{Pid, PidConfig};
+use crate::dynamics::SerialChain;
+use crate::error::Error;
+use crate::pipeline::{ArmCommand, ArmMeasurements, Stage, MAX_FORCE_SENSORS};
+use crate::real::{Finite, Real};
+use crate::sim::setpoint::Reference;
+use crate::sim::trace::{Row, Signal};
+use crate::task::impedance::{Selection, TaskImpedance, TaskState};
+use crate::task::kinematics::{tool_pose, TaskAxes};
+use nalgebra::SVector;
+
+/// The pose counts as singular where `J`'s condition number (Frobenius
+/// norms, `|J| |J^-1|`, an upper bound of the 2-norm's) exceeds this: on a
+/// two-link arm with equal links an elbow angle of about 0.3 deg.
+pub const MAX_CONDITION: f64 = 1e3;
+
+/// One tick's demand of a [`HybridTaskStage`], per task axis: the
+/// position (m) and its rate (m/s), read on the position axes, and the
+/// force the arm is to exert on the environment (N), read on the force
+/// axes.
+#[derive(Copy, Clone, Debug, PartialEq)]
+pub struct HybridTarget<T, const N: usize> {
+    /// `x_d` (m).
+    pub position: SVector<T, N>,
+    /// `v_d` (m/s).
+    pub velocity: SVector<T, N>,
+    /// `f_d` (N).
+    pub force: SVector<T, N>,
+}
+
+impl<T: Real, const N: usize> Finite for HybridTarget<T, N> {
+    fn all_finite(&self) -> bool {
+        self.position.all_finite() && self.velocity.all_finite() && self.force.all_finite()
+    }
+}
+
+/// Everything a [`HybridTaskStage`] is made of.
+#[derive(Copy, Clone, Debug)]
+pub struct HybridTaskConfig<T, const N: usize> {
+    /// The controller's model of the arm (`I`, `C`, `S` of eq. 1).
+    pub model: SerialChain<T, N>,
+    /// The tool point, where the force sensor sits.
+    pub tool: ToolPoint<T>,
+    /// The task rows (position rows only).
+    pub axes: TaskAxes<N>,
+    /// The target impedance per axis (eq. 1's `M`, `B`, `K`).
+    pub impedance: TaskImpedance<T, N>,
+    /// Which axes are position-controlled.
+    pub selection: Selection<N>,
+    /// The force PID of each axis (used on the force axes), force error (N)
+    /// in, force (N) out.
+    pub force: [PidConfig<T>; N],
+    /// The sensor site of the readings that measures the tool's wrench.
+    pub site: usize,
+    /// Sample time (s).
+    pub ts: T,
+}
+
+/// Seed 000 eq. (1) and Raibert-Craig selection in task space (module
+/// docs): a [`HybridTarget`] in, the motor torques out.
+#[derive(Copy, Clone, Debug)]
+pub struct HybridTaskStage<T, const N: usize> {
+    config: HybridTaskConfig<T, N>,
+    force: [Pid<T>; N],
+    last: Option<SVector<T, N>>,
+}
+
+impl<T: Real, const N: usize> HybridTaskConfig<T, N> {
+    /// Checks the configuration and builds the stage: `Inconsistent("axes")`
+    /// for an angular task row, `OutOfRange("site")`, `OutOfRange("link")`
+    /// for a tool beyond the chain, `Inconsistent("ts")` when a force PID
+    /// runs at another sample time.
+    pub fn build(&self) -> Result<HybridTaskStage<T, N>, Error> {
+        if self.axes.mask().iter().skip(3).any(|&m| m) {
+            return Err(Error::Inconsistent("axes"));
+        }
+        if self.site >= MAX_FORCE_SENSORS {
+            return Err(Error::OutOfRange("site"));
+        }
+        if self.tool.link >= N {
+            return Err(Error::OutOfRange("link"));
+        }
+        if !self.tool.point.iter().all(|x| x.is_finite()) {
+            return Err(Error::NonFinite("tool"));
+        }
+        crate::error::positive("ts", self.ts)?;
+        if self.force.iter().any(|f| f.ts() != self.ts) {
+            return Err(Error::Inconsistent("ts"));
+        }
+        Ok(HybridTaskStage {
+            config: *self,
+            force: self.force.map(Pid::new),
+            last: None,
+        })
+    }
+}
+
+impl<T: Real, const N: usize> HybridTaskStage<T, N> {
+    /// The configuration it was built from.
+    pub fn config(&self) -> &HybridTaskConfig<T, N> {
+        &self.config
+    }
+
+    /// The tool's task coordinates `x` (m) at joint angles `q`.
+    pub fn task_position(&self, q: &SVector<T, N>) -> Result<SVector<T, N>, Error> {
+        let p = tool_pose(&self.config.model, q, &self.config.tool)?
+            .translation
+            .vector;
+        let mut full = SVector::<T, 6>::zeros();
+        full.fixed_rows_mut::<3>(0).copy_from(&p);
+        Ok(self.config.axes.select(&full))
+    }
+
+    fn torques(
+        &mut self,
+        target: &HybridTarget<T, N>,
+        meas: &ArmMeasurements<T, N>,
+    ) -> Result<SVector<T, N>, Error> {
+        let c = &self.config;
+        let q = meas.angles();
+        let qd = match self.last {
+            Some(last) => (q - last) / c.ts,
+            None => SVector::zeros(),
+        };
+        self.last = Some(q);
+        let tool = &c.tool;
+        let jacobian = c.axes.jacobian(&c.model, &q, tool)?;
+        // Near a singular pose J^-1 has no useful value, only huge torques.
+        let inverse = jacobian
+            .try_inverse()
+            .ok_or(Error::OutOfRange("jacobian"))?;
+        let condition = jacobian.norm() * inverse.norm();
+        if !condition.is_finite() || condition > T::lit(MAX_CONDITION) {
+            return Err(Error::OutOfRange("jacobian"));
+        }
+        let bias = c
+            .axes
+            .select(&c.model.jacobian_bias(&q, &qd, tool.link, &tool.point)?);
+        let wrench = meas
+            .wrenches
+            .get(c.site)
+            .copied()
+            .unwrap_or_else(SVector::zeros);
+        let interaction = c.axes.select(&wrench);
+        let x = self.task_position(&q)?;
+        let s = &c.selection;
+        // The force loop on the force axes: the force exerted is -F_int.
+        let mut commanded = SVector::<T, N>::zeros();
+        for (((u, pid), (&fd, &f)), &position) in commanded
+            .iter_mut()
+            .zip(self.force.iter_mut())
+            .zip(target.force.iter().zip(interaction.iter()))
+            .zip(s.position.iter())
+        {
+            if !position {
+                *u = fd + pid.update(fd, -f);
+            }
+        }
+        let state = TaskState {
+            jacobian,
+            bias,
+            position_error: s.position_part(&(target.position - x)),
+            velocity_reference: s.position_part(&target.velocity),
+            interaction,
+            friction: SVector::zeros(),
+        };
+        c.impedance
+            .torques_with_force(&c.model, &q, &qd, &state, &commanded)
+    }
+}
+
+impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for HybridTaskStage<T, N> {
+    type In = HybridTarget<T, N>;
+    type Out = ArmCommand<T, N>;
+
+    fn step(
+        &mut self,
+        target: HybridTarget<T, N>,
+        meas: &ArmMeasurements<T, N>,
+    ) -> ArmCommand<T, N> {
+        let mut out = ArmCommand::uniform(T::zero());
+        // A singular pose or an overflow: NaN, which the gate latches.
+        out.motor_torque = self
+            .torques(&target, meas)
+            .unwrap_or_else(|_| SVector::from_element(T::lit(f64::NAN)));
+        out
+    }
+
+    fn reset(&mut self) {
+        for pid in self.force.iter_mut() {
+            pid.reset();
+        }
+        self.last = None;
+    }
+}
+
+/// A sampled [`HybridTarget`] path, one target a tick (the last one held
+/// at rest after the end), for the simulator.
+#[derive(Copy, Clone, Debug)]
+pub struct HybridPath<'a, T, const N: usize> {
+    samples: &'a [HybridTarget<T, N>],
+    ts: T,
+    tick: usize,
+}
+
+impl<'a, T: Real, const N: usize> HybridPath<'a, T, N> {
+    /// `samples` one every `ts` seconds: at least one, all finite.
+    pub fn new(samples: &'a [HybridTarget<T, N>], ts: T) -> Result<Self, Error> {
+        if samples.is_empty() {
+            return Err(Error::BufferLength("samples"));
+        }
+        if !samples.iter().all(Finite::all_finite) {
+            return Err(Error::NonFinite("samples"));
+        }
+        Ok(Self {
+            samples,
+            ts: crate::error::positive("ts", ts)?,
+            tick: 0,
+        })
+    }
+
+    /// The target at tick `k`.
+    pub fn at_tick(&self, k: usize) -> HybridTarget<T, N> {
+        match (self.samples.get(k), self.samples.last()) {
+            (Some(s), _) => *s,
+            (None, Some(last)) => HybridTarget {
+                velocity: SVector::zeros(),
+                ..*last
+            },
+            (None, None) => HybridTarget {
+                position: SVector::zeros(),
+                velocity: SVector::zeros(),
+                force: SVector::zeros(),
+            },
+        }
+    }
+}
+
+impl<T: Real, const N: usize> Reference<T> for HybridPath<'_, T, N> {
+    type Value = HybridTarget<T, N>;
+    const SIGNALS: &'static [Signal] = &[
+        Signal::per_joint("task_position_demand", N),
+        Signal::per_joint("task_velocity_demand", N),
+        Signal::per_joint("task_force_demand", N),
+    ];
+    fn ts(&self) -> T {
+        self.ts
+    }
+    fn next_value(&mut self) -> HybridTarget<T, N> {
+        let out = self.at_tick(self.tick);
+        self.tick = self.tick.saturating_add(1);
+        out
+    }
+    fn record(value: &HybridTarget<T, N>, row: &mut Row<'_, T>) {
+        row.extend(value.position.iter().copied());
+        row.extend(value.velocity.iter().copied());
+        row.extend(value.force.iter().copied());
+    }
+}
