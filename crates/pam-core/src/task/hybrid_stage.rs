@@ -27,8 +27,11 @@
 //! Decisions: position rows of the tool only (`Inconsistent("axes")` for
 //! an angular one), as many task axes as joints (`J` square); the joint
 //! velocity is the backward difference of the angle readings (zero on the
-//! first tick); a singular `J` ([`MAX_CONDITION`]) or a non-finite result is a NaN command, so
-//! the loop's gate latches its fault and holds the safe command.
+//! first tick); at a singular `J` ([`MAX_CONDITION`]: stricter than the
+//! task PID's numerical test, since eq. (1) inverts `J` and a near-singular
+//! pose asks for huge torques) or a non-finite result the stage holds its
+//! last finite command (zero torque before the first), as the task PID
+//! stage does, and resumes when the pose is regular again.
 
 use crate::control::joint::ToolPoint;
 use crate::control::pid::{Pid, PidConfig};
@@ -96,6 +99,7 @@ pub struct HybridTaskStage<T, const N: usize> {
     config: HybridTaskConfig<T, N>,
     force: [Pid<T>; N],
     last: Option<SVector<T, N>>,
+    command: ArmCommand<T, N>,
 }
 
 impl<T: Real, const N: usize> HybridTaskConfig<T, N> {
@@ -124,6 +128,7 @@ impl<T: Real, const N: usize> HybridTaskConfig<T, N> {
             config: *self,
             force: self.force.map(Pid::new),
             last: None,
+            command: ArmCommand::uniform(T::zero()),
         })
     }
 }
@@ -211,12 +216,11 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for HybridTaskStag
         target: HybridTarget<T, N>,
         meas: &ArmMeasurements<T, N>,
     ) -> ArmCommand<T, N> {
-        let mut out = ArmCommand::uniform(T::zero());
-        // A singular pose or an overflow: NaN, which the gate latches.
-        out.motor_torque = self
-            .torques(&target, meas)
-            .unwrap_or_else(|_| SVector::from_element(T::lit(f64::NAN)));
-        out
+        match self.torques(&target, meas) {
+            Ok(tau) if tau.all_finite() => self.command.motor_torque = tau,
+            _ => {}
+        }
+        self.command
     }
 
     fn reset(&mut self) {
@@ -224,6 +228,7 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for HybridTaskStag
             pid.reset();
         }
         self.last = None;
+        self.command = ArmCommand::uniform(T::zero());
     }
 }
 

@@ -23,8 +23,7 @@ use crate::control::pid::PidConfig;
 use crate::dynamics::{ExternalWrench, IkConfig, JointKind, JointSpec, LinkInertia, SerialChain};
 use crate::error::Error;
 use crate::pipeline::{
-    ArmCommand, ArmMeasurements, Chain, ControlLoop, Loop, Measurements, Stage, Wrench,
-    MAX_FORCE_SENSORS,
+    ArmMeasurements, Chain, ControlLoop, Loop, Measurements, Stage, Wrench, MAX_FORCE_SENSORS,
 };
 use nalgebra::{
     Isometry3, Matrix2, Matrix3, SMatrix, SVector, Translation3, UnitQuaternion, Vector2, Vector3,
@@ -1157,7 +1156,7 @@ fn hybrid_stage_holds_gravity_and_pushes_with_the_set_force() {
 }
 
 #[test]
-fn hybrid_stage_force_pid_adds_to_the_set_force_and_faults_are_nan() {
+fn hybrid_stage_force_pid_adds_to_the_set_force_and_holds_at_a_singular_pose() {
     // A PI on the force error: the wall pushes back 10 N for a 15 N demand,
     // so the commanded force is 15 + kp (15 - 10) on the first tick.
     let q = SVector::<f64, 2>::new(0.3, 0.9);
@@ -1181,19 +1180,14 @@ fn hybrid_stage_force_pid_adds_to_the_set_force_and_faults_are_nan() {
         .unwrap()
         - j.transpose() * SVector::<f64, 2>::new(-10.0, 0.0);
     assert!((tau - want).norm() < 1e-9, "{tau} vs {want}");
-    // Stretched straight, J is singular: NaN, for the gate to latch.
+    // Stretched straight, J is singular: the last command holds.
     let straight = SVector::<f64, 2>::new(0.3, 0.0);
     let out = stage.step(target, &arm_readings(&straight, on_arm));
-    assert!(out.motor_torque.iter().all(|t| t.is_nan()));
-    // behind a ControlLoop the NaN latches a fault and the safe command holds
-    let mut control = ControlLoop::new(
-        hybrid_config(kp, 0.0).build().unwrap(),
-        0.001,
-        ArmCommand::uniform(0.0),
-    )
-    .unwrap();
-    let cmd = control.tick(target, &arm_readings(&straight, on_arm));
-    assert!(control.fault().is_some() && cmd.motor_torque.iter().all(|t| *t == 0.0));
+    assert_eq!(out.motor_torque, tau);
+    // a degree from straight eq. (1) still acts: new, finite torques
+    let bent = SVector::<f64, 2>::new(0.3, 0.02);
+    let out = stage.step(target, &arm_readings(&bent, on_arm));
+    assert!(out.motor_torque != tau && out.motor_torque.iter().all(|t| t.is_finite()));
 }
 
 #[test]
