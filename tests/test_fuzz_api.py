@@ -71,6 +71,11 @@ VALID_FOR: dict[str, dict[str, Any]] = {
     "PidAdmittance": {"proportional": 0.01},
     "TaskSpacePid": TASK_PID,
     "TaskSpacePid.update": {"desired": [0.0, 0.1], "measured": [0.0, 0.0], "jacobian": np.eye(2)},
+    "HybridTaskLoop": {"model": PLANAR, "point": [0.25, 0.0, 0.0], "stiffness": [100.0, 100.0],
+                       "damping": [10.0, 10.0], "inertia": [1.0, 1.0]},
+    "HybridTaskLoop.step": {"position": [0.4, 0.2], "angles": [0.3, 0.9]},
+    "HybridTaskLoop.task_position": {"q": [0.3, 0.9]},
+    "TaskPath": {"position": np.zeros((3, 2))},
     "check_theorem1": {"chain": PLANAR, "kp": [400.0, 300.0], "ki": [1.0, 1.0], "kd": [30.0, 30.0],
                        "lower": [0.3, 0.5], "upper": [1.0, 1.5], "axes": ["vx", "wy"], "samples": 3},
 }
@@ -86,7 +91,12 @@ def calibrated() -> Any:
 
 
 #: Instances the defaults cannot build.
-INSTANCES: dict[str, Any] = {"Arm": ARM, "CalibratedTorque": calibrated(), "TaskSpacePid": _pam.TaskSpacePid(ts=0.01, **TASK_PID)}
+INSTANCES: dict[str, Any] = {
+    "Arm": ARM, "CalibratedTorque": calibrated(), "TaskSpacePid": _pam.TaskSpacePid(ts=0.01, **TASK_PID),
+    "HybridTaskLoop": _pam.HybridTaskLoop(PLANAR, ts=0.002, point=[0.25, 0.0, 0.0], stiffness=[100.0, 100.0],
+                                          damping=[10.0, 10.0], inertia=[1.0, 1.0]),
+    "TaskPath": _pam.TaskPath(np.zeros((3, 2)), ts=0.002),
+}
 
 
 def params(fn: Callable[..., Any]) -> list[inspect.Parameter]:

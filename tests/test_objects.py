@@ -34,6 +34,12 @@ def chain2() -> _pam.Chain:
     )
 
 
+#: Seed 001's arm shape (links along x, axes -y), for the task-space loops.
+PLANAR_LINK = {"mass": 1.5, "com": (0.15, 0.0, 0.0), "inertia": np.diag([0.002, 0.01, 0.01])}
+PLANAR_CHAIN = pam.Chain([{"kind": "revolute", "axis": (0, -1, 0), **PLANAR_LINK},
+                          {"kind": "revolute", "axis": (0, -1, 0), "xyz": (0.3, 0.0, 0.0), **PLANAR_LINK}])
+
+
 def calibrated() -> _pam.CalibratedTorque:
     q = np.tile(np.linspace(-30.0, 30.0, 200), 3)
     mean = np.repeat([2.0, 3.0, 4.0], 200)
@@ -116,6 +122,16 @@ EXAMPLES: dict[str, list[Callable[[], Any]]] = {
         lambda: pam.RstController([1.0, -1.5, 0.56], [0.1, 0.05], [1.0, -0.6], ts=0.025, integrator=True, order="high", demand_filter_hz=2.0, u_min=0.0, u_max=1.0),
     ],
     "Setpoint": [lambda: pam.Setpoint(30.0), lambda: pam.Setpoint(30.0, ts=0.001, slope_deg_s=20.0, steps=[(0.5, 40.0), (1.0, 35.0)])],
+    "HybridTaskLoop": [
+        lambda: pam.HybridTaskLoop(PLANAR_CHAIN, ts=0.001, point=(0.25, 0, 0), stiffness=[300, 500], damping=[40, 60],
+                                   inertia=[1.5, 2.5]),
+        lambda: pam.HybridTaskLoop(PLANAR_CHAIN, ts=0.002, point=(0.25, 0, 0), stiffness=[0, 500], damping=[40, 60],
+                                   inertia=[1.5, 2.5], force_axes=["vx"], force_kp=0.5, force_ki=2.0, site=1, link=1),
+    ],
+    "TaskPath": [
+        lambda: pam.TaskPath(np.linspace([0.4, 0.2], [0.45, 0.2], 5), ts=0.001),
+        lambda: pam.TaskPath(np.zeros((3, 2)), ts=0.002, force=np.ones((3, 2))),
+    ],
     "TaskSpacePid": [
         lambda: pam.TaskSpacePid(ts=0.01, kp=[200.0, 150.0], ki=[5.0, 5.0], kd=[10.0, 10.0]),
         lambda: pam.TaskSpacePid(ts=0.002, kp=[1.0], ki=[0.0], kd=[0.5], derivative_filter=0.01),
@@ -185,6 +201,8 @@ BEHAVIOUR: dict[str, Callable[[Any], Any]] = {
     "Rls": lambda r: r.run(*series(5)),
     "RstController": lambda c: [c.step(r, y) for r, y in zip(*series(6))],
     "Setpoint": lambda s: s.values(600),
+    "HybridTaskLoop": lambda h: [h.step([0.4, 0.2 + 0.01 * k], [0.3, 0.9], force=[5.0, 0.0]) for k in range(5)],
+    "TaskPath": lambda p: (len(p), p.axes),
     "TaskSpacePid": lambda p: [p.update(np.full(p.axes, 0.1 * k), np.zeros(p.axes), np.ones((p.axes, 3))) for k in range(5)]
     + [p.task_command],
 }

@@ -374,3 +374,84 @@ def test_admittance_tuning_is_each_rule_as_printed():
         with pytest.raises(pam.PamError) as e:
             pam.admittance_tuning(gain=k, time_constant=t, **kwargs)
         assert e.value.parameter == name
+
+
+# --- the hybrid task loop (seed 000 eq. 1 + Raibert-Craig selection) ---------
+#
+# Reference: eq. (1) written in numpy from the paper's form on the planar
+# arm, with the chain's own mass matrix, Jacobian and gravity (the chain is
+# checked against Pinocchio elsewhere): per axis a_i = (K_i e_i - B_i v_i +
+# F_i + u_i) / M_i, u_i = f_d on a force axis (proportional force gain
+# kp: + kp (f_d + F_i)), tau = M J^-1 (a - J' q') + g - J^T F (q' = 0 on a
+# loop's first tick, so J' q' = 0 and there are no velocity products).
+
+HYBRID = dict(ts=0.001, point=(0.25, 0.0, 0.0), stiffness=[300.0, 500.0], damping=[40.0, 60.0], inertia=[1.5, 2.5])
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    q=st.tuples(st.floats(-0.5, 0.8), st.floats(0.4, 1.6)).map(np.array),
+    e=st.tuples(st.floats(-0.03, 0.03), st.floats(-0.03, 0.03)).map(np.array),
+    f=st.tuples(st.floats(-20, 20), st.floats(-20, 20)).map(np.array),
+    fd=st.floats(0.0, 30.0),
+    kp=st.floats(0.0, 2.0),
+    force_x=st.booleans(),
+)
+def test_hybrid_task_loop_first_tick_is_numpys_eq1(q, e, f, fd, kp, force_x):
+    loop = pam.HybridTaskLoop(PLANAR, **HYBRID, force_axes=["vx"] if force_x else [], force_kp=kp)
+    x = np.array(loop.task_position(q))
+    wrench = np.array([f[0], 0.0, f[1], 0.0, 0.0, 0.0])
+    force = np.array([fd, 0.0])
+    tau = loop.step(x + e, q, force=force, wrench=wrench)
+    jac = PLANAR.jacobian(q, point=HYBRID["point"])[[0, 2]]
+    k, b, m = (np.array(HYBRID[n]) for n in ("stiffness", "damping", "inertia"))
+    num = k * e + f
+    if force_x:  # the force axis: no stiffness, the set force plus the PI's P
+        num[0] = f[0] + fd + kp * (fd + f[0])
+    a = num / m
+    want = PLANAR.mass_matrix(q) @ np.linalg.solve(jac, a) + PLANAR.gravity_torques(q) - jac.T @ f
+    close(tau, want, 1e-9)
+    assert loop.fault is None
+
+
+def test_hybrid_task_loop_in_closed_loop_settles_at_f_over_k_and_names_bad_input():
+    # A frictionless motor arm under the loop, a 6 N push along x from 0.2 s:
+    # the tool settles F/K away along x (the target spring), z stays.
+    motor = {"kind": "motor", "torque_limit": 50.0, "time_constant": 0.001, "coulomb_friction": 0.0,
+             "viscous_friction": 0.0, "limits_deg": (-90, 90)}
+    arm = pam.Arm(PLANAR, [motor, motor], sites=[(1, HYBRID["point"])])
+    loop = pam.HybridTaskLoop(PLANAR, **HYBRID)
+    q0 = np.radians([10.0, 60.0])
+    x0 = np.array(loop.task_position(q0))
+    path = pam.TaskPath(np.tile(x0, (10, 1)), ts=0.001)
+    run = pam.simulate(arm, loop, path, duration=3.0, initial_deg=np.degrees(q0).tolist(), wrench_noise=0.0,
+                       wrenches=[(0.2, 0, (6.0, 0, 0, 0, 0, 0))])
+    x_end = np.array(loop.task_position(run["angle"][-1]))
+    assert abs((x_end[0] - x0[0]) - 6.0 / 300.0) < 0.02 * 6.0 / 300.0
+    assert abs(x_end[1] - x0[1]) < 2e-4
+    assert run.fault is None
+    for kwargs, name in [
+        (dict(HYBRID, stiffness=[1.0]), "stiffness"),
+        (dict(HYBRID, damping=[-1.0, 1.0]), "damping"),
+        (dict(HYBRID, axes=["vz", "vx"]), "axes"),
+        (dict(HYBRID, axes=["vx", "wy"]), "axes"),
+        (dict(HYBRID, force_axes=["vy"]), "force_axes"),
+        (dict(HYBRID, force_kp=-1.0), "force_kp"),
+        (dict(HYBRID, site=3), "site"),
+        (dict(HYBRID, ts=0.0), "ts"),
+    ]:
+        with pytest.raises(pam.PamError) as err:
+            pam.HybridTaskLoop(PLANAR, **kwargs)
+        assert err.value.parameter == name, kwargs
+    with pytest.raises(pam.PamError) as err:
+        pam.HybridTaskLoop(SEED003, **HYBRID)
+    assert err.value.parameter == "model"
+    with pytest.raises(pam.PamError) as err:
+        pam.simulate(arm, loop, path, duration=1.0)
+    assert err.value.parameter == "initial_deg"
+    with pytest.raises(pam.PamError) as err:
+        pam.simulate(arm, loop, pam.TaskPath(np.tile(x0, (10, 1)), ts=0.002), duration=1.0, initial_deg=[10, 60])
+    assert err.value.parameter == "trajectory"
+    with pytest.raises(pam.PamError) as err:
+        pam.TaskPath(np.zeros((4, 2)), ts=0.001, force=np.zeros((3, 2)))
+    assert err.value.parameter == "force"

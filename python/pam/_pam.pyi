@@ -829,8 +829,8 @@ class JointTrajectory:
 
 def simulate_arm(
     arm: Arm,
-    loop: JointLoop,
-    trajectory: JointTrajectory,
+    loop: JointLoop | HybridTaskLoop,
+    trajectory: JointTrajectory | TaskPath,
     *,
     duration: float,
     plant_dt: float = 1e-4,
@@ -1064,6 +1064,8 @@ class AdmittanceFilter:
 
 __all__ += [
     "PidAdmittance",
+    "HybridTaskLoop",
+    "TaskPath",
     "TaskSpacePid",
     "admittance_tuning",
     "augmented_jacobian",
@@ -1173,6 +1175,62 @@ class PidAdmittance:
     @property
     def position(self) -> float: ...
     def reset(self) -> None: ...
+
+@final
+class HybridTaskLoop:
+    """Seed 000 eq. (1) on the position axes and a force PI on the
+    ``force_axes`` of a torque-driven arm of 2 or 3 joints, split by a
+    Raibert-Craig selection (docs/task-space.md)."""
+
+    def __new__(
+        cls,
+        model: Chain,
+        *,
+        ts: float,
+        point: ArrayLike,
+        stiffness: Sequence[float],
+        damping: Sequence[float],
+        inertia: Sequence[float],
+        link: int | None = None,
+        axes: Sequence[str] | None = None,
+        force_axes: Sequence[str] | None = None,
+        force_kp: float = 0.0,
+        force_ki: float = 0.0,
+        site: int = 0,
+    ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
+    @property
+    def ts(self) -> float: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def fault(self) -> str | None: ...
+    def step(
+        self,
+        position: ArrayLike,
+        angles: ArrayLike,
+        *,
+        velocity: ArrayLike | None = None,
+        force: ArrayLike | None = None,
+        wrench: ArrayLike | None = None,
+    ) -> list[float]: ...
+    def reset(self) -> None: ...
+    def task_position(self, q: ArrayLike) -> list[float]: ...
+
+@final
+class TaskPath:
+    """A task-space path for ``simulate_arm``: positions (m), rates (m/s)
+    and forces (N), each ``(n, M)``, one row every ``ts``."""
+
+    def __new__(
+        cls, position: ArrayLike, *, ts: float, velocity: ArrayLike | None = None, force: ArrayLike | None = None
+    ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
+    @property
+    def axes(self) -> int: ...
+    def __len__(self) -> int: ...
 
 @final
 class TaskSpacePid:

@@ -317,8 +317,9 @@ class Run:
 
 def simulate(
     plant: _pam.Rig | _pam.Arm,
-    loop: _pam.CascadeLoop | _pam.HybridLoop | _pam.ImpedanceLoop | _pam.CalibrationLoop | _pam.JointLoop,
-    setpoint: _pam.Setpoint | _pam.JointTrajectory,
+    loop: _pam.CascadeLoop | _pam.HybridLoop | _pam.ImpedanceLoop | _pam.CalibrationLoop | _pam.JointLoop
+    | _pam.HybridTaskLoop,
+    setpoint: _pam.Setpoint | _pam.JointTrajectory | _pam.TaskPath,
     *,
     duration: float,
     title: str = "pam run",
@@ -334,7 +335,8 @@ def simulate(
     ``initial_angle_deg``, ``encoder_pulses_per_turn``,
     ``pressure_noise_bar``, ``seed``; for an
     arm (a ``pam.Arm`` under a ``pam.JointLoop`` along a
-    ``pam.JointTrajectory``) ``plant_dt``, ``every``, ``cold_start``,
+    ``pam.JointTrajectory``, or under a ``pam.HybridTaskLoop`` along a
+    ``pam.TaskPath`` from ``initial_deg``) ``plant_dt``, ``every``, ``cold_start``,
     ``initial_deg``, ``mean_pressure_bar``, ``encoder_bits``,
     ``pressure_noise_bar``, ``wrench_noise``, ``seed``, ``wrenches``
     (``(time s, site, (fx, fy, fz, mx, my, mz))`` pushes on the arm). An
@@ -367,8 +369,7 @@ def simulate(
     with Progress(total, title, show, unit="tick") as bar:
         callback = bar if show else None
         if isinstance(plant, _pam.Arm):
-            if not isinstance(loop, _pam.JointLoop) or not isinstance(setpoint, _pam.JointTrajectory):
-                raise _pam.PamError("an Arm runs under a JointLoop along a JointTrajectory")
+            # the kernel names a loop or set-point an arm cannot run
             raw = _pam.simulate_arm(
                 plant, loop, setpoint, duration=duration, faults=list(faults), reset_at=list(reset_at),
                 progress=callback, **options,

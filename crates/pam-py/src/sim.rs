@@ -1,6 +1,7 @@
 //! Bindings of the simulator: set-point sequences and `simulate`.
 
 use crate::control::cascade::PyCascadeLoop;
+use crate::control::hybrid_task::{AnyHybridTask, HybridTaskLoop, PyHybridTaskLoop, PyTaskPath};
 use crate::control::interaction;
 use crate::control::joint::{AnyJointConfig, PyJointLoop};
 use crate::convert::{entries_at, numbers_at, whole, MAX_TICKS};
@@ -30,6 +31,7 @@ use pam_core::sim::simulator::{max_plant_dt, SUGGESTED_TOLERANCE};
 use pam_core::sim::{
     Recorded, Signal, Simulated, Simulator, Trace, DEFAULT_PLANT_DT, MAX_SUBSTEPS,
 };
+use pam_core::task::hybrid_stage::HybridPath;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -137,6 +139,49 @@ pub(crate) trait RunEvent<P: Simulated<f64>, S: SensorModel<P::Readings>, L> {
 enum ArmEvent {
     Wrench(usize, Wrench<f64>),
     Fault(Event),
+}
+
+/// The rows of an `(n, dof)` array, flat and row-major, all finite.
+pub(crate) fn sample_rows(
+    name: &'static str,
+    a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>,
+    n: usize,
+    dof: usize,
+) -> PyResult<Vec<f64>> {
+    let view = a.as_array();
+    if view.shape() != [n, dof] {
+        return Err(bad(
+            name,
+            &format!("must have shape ({n}, {dof}) (got {:?})", view.shape()),
+        ));
+    }
+    let flat: Vec<f64> = view.iter().copied().collect();
+    if flat.iter().all(|x| x.is_finite()) {
+        Ok(flat)
+    } else {
+        Err(bad(name, "must be finite (got NaN or infinity)"))
+    }
+}
+
+/// The rate of `n` flat rows of `dof` samples `ts` apart: central
+/// differences inside, one-sided at the ends (zero for one row).
+pub(crate) fn central_differences(x: &[f64], n: usize, dof: usize, ts: f64) -> Vec<f64> {
+    let at = |k: usize, j: usize| x.get(k * dof + j).copied().unwrap_or(0.0);
+    let mut d = vec![0.0; n * dof];
+    for k in 0..n {
+        let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+        let span = (b - a) as f64 * ts;
+        for j in 0..dof {
+            if let Some(out) = d.get_mut(k * dof + j) {
+                *out = if span > 0.0 {
+                    (at(b, j) - at(a, j)) / span
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
+    d
 }
 
 /// A loop `simulate_arm` can run on an `N`-joint arm. Besides ticking, it
@@ -880,43 +925,11 @@ object_pymethods!(PyJointTrajectory {
                 &format!("is too long ({n} samples, at most {MAX_TICKS})"),
             ));
         }
-        let rows = |name: &'static str,
-                    a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>|
-         -> PyResult<Vec<f64>> {
-            let view = a.as_array();
-            if view.shape() != [n, dof] {
-                return Err(bad(
-                    name,
-                    &format!("must have shape ({n}, {dof}) (got {:?})", view.shape()),
-                ));
-            }
-            let flat: Vec<f64> = view.iter().copied().collect();
-            if flat.iter().all(|x| x.is_finite()) {
-                Ok(flat)
-            } else {
-                Err(bad(name, "must be finite (got NaN or infinity)"))
-            }
+        let rows = |name: &'static str, a: &PyArrayLikeDyn<'_, f64, AllowTypeChange>| {
+            sample_rows(name, a, n, dof)
         };
         let position = rows("position_deg", &position_deg)?;
-        // central differences inside, one-sided at the ends
-        let derivative = |x: &[f64]| -> Vec<f64> {
-            let at = |k: usize, j: usize| x.get(k * dof + j).copied().unwrap_or(0.0);
-            let mut d = vec![0.0; n * dof];
-            for k in 0..n {
-                let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
-                let span = (b - a) as f64 * ts;
-                for j in 0..dof {
-                    if let Some(out) = d.get_mut(k * dof + j) {
-                        *out = if span > 0.0 {
-                            (at(b, j) - at(a, j)) / span
-                        } else {
-                            0.0
-                        };
-                    }
-                }
-            }
-            d
-        };
+        let derivative = |x: &[f64]| central_differences(x, n, dof, ts);
         let velocity = match &velocity_deg_s {
             Some(v) => rows("velocity_deg_s", v)?,
             None => derivative(&position),
@@ -1169,7 +1182,9 @@ where
 
 /// Closed-loop simulation of an arm (`pam.Arm`) under a `pam.JointLoop`
 /// along a `pam.JointTrajectory`, from rest at equilibrium at the
-/// trajectory's start (or `initial_deg`). The loop starts bumplessly
+/// trajectory's start (or `initial_deg`); or under a
+/// `pam.HybridTaskLoop` along a `pam.TaskPath`, from rest at
+/// `initial_deg` (required: a task path gives no joint angles). The loop starts bumplessly
 /// (preset to the equilibrium) unless `cold_start`, which starts its
 /// integrators at zero as a controller switched on with the arm held by
 /// the pressures already in its muscles. Sensors: `encoder_bits`-bit
@@ -1190,8 +1205,8 @@ where
 fn simulate_arm<'py>(
     py: Python<'py>,
     arm: PyRef<'py, PyArm>,
-    r#loop: PyRef<'py, PyJointLoop>,
-    trajectory: PyRef<'py, PyJointTrajectory>,
+    r#loop: &Bound<'py, PyAny>,
+    trajectory: &Bound<'py, PyAny>,
     duration: f64,
     plant_dt: f64,
     every: i128,
@@ -1230,9 +1245,6 @@ fn simulate_arm<'py>(
         }
         events.push((time, site, Wrench::from(w)));
     }
-    if (trajectory.ts - r#loop.ts()).abs() > 1e-9 * r#loop.ts() {
-        return Err(bad("trajectory", "must have the loop's sample time"));
-    }
     let run = ArmRun {
         duration,
         plant_dt,
@@ -1247,17 +1259,82 @@ fn simulate_arm<'py>(
         progress,
     };
     let mismatch = || bad("loop", "was built for an arm with another number of joints");
-    match (&arm.inner, &r#loop.config) {
-        (AnyArm::A1(a), AnyJointConfig::J1(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A2(a), AnyJointConfig::J2(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A3(a), AnyJointConfig::J3(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A4(a), AnyJointConfig::J4(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A5(a), AnyJointConfig::J5(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A6(a), AnyJointConfig::J6(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A7(a), AnyJointConfig::J7(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A8(a), AnyJointConfig::J8(c)) => run_arm(py, a, c, &trajectory, &run),
-        _ => Err(mismatch()),
+    if let Ok(joint_loop) = r#loop.cast::<PyJointLoop>() {
+        let joint_loop = joint_loop.borrow();
+        let trajectory = trajectory.cast::<PyJointTrajectory>().map_err(|_| {
+            bad(
+                "trajectory",
+                "must be a pam.JointTrajectory for a pam.JointLoop",
+            )
+        })?;
+        let trajectory = trajectory.borrow();
+        if (trajectory.ts - joint_loop.ts()).abs() > 1e-9 * joint_loop.ts() {
+            return Err(bad("trajectory", "must have the loop's sample time"));
+        }
+        return match (&arm.inner, &joint_loop.config) {
+            (AnyArm::A1(a), AnyJointConfig::J1(c)) => run_arm(py, a, c, &trajectory, &run),
+            (AnyArm::A2(a), AnyJointConfig::J2(c)) => run_arm(py, a, c, &trajectory, &run),
+            (AnyArm::A3(a), AnyJointConfig::J3(c)) => run_arm(py, a, c, &trajectory, &run),
+            (AnyArm::A4(a), AnyJointConfig::J4(c)) => run_arm(py, a, c, &trajectory, &run),
+            (AnyArm::A5(a), AnyJointConfig::J5(c)) => run_arm(py, a, c, &trajectory, &run),
+            (AnyArm::A6(a), AnyJointConfig::J6(c)) => run_arm(py, a, c, &trajectory, &run),
+            (AnyArm::A7(a), AnyJointConfig::J7(c)) => run_arm(py, a, c, &trajectory, &run),
+            (AnyArm::A8(a), AnyJointConfig::J8(c)) => run_arm(py, a, c, &trajectory, &run),
+            _ => Err(mismatch()),
+        };
     }
+    if let Ok(task_loop) = r#loop.cast::<PyHybridTaskLoop>() {
+        let task_loop = task_loop.borrow();
+        let path = trajectory.cast::<PyTaskPath>().map_err(|_| {
+            bad(
+                "trajectory",
+                "must be a pam.TaskPath for a pam.HybridTaskLoop",
+            )
+        })?;
+        let path = path.borrow();
+        return match (&arm.inner, &task_loop.inner) {
+            (AnyArm::A2(a), AnyHybridTask::H2(l)) => run_task_path(py, a, l, &path, &run),
+            (AnyArm::A3(a), AnyHybridTask::H3(l)) => run_task_path(py, a, l, &path, &run),
+            _ => Err(mismatch()),
+        };
+    }
+    Err(bad(
+        "loop",
+        "must be a pam.JointLoop or a pam.HybridTaskLoop",
+    ))
+}
+
+/// Runs the hybrid task loop `control` on `arm` along `path`, from rest
+/// at the angles whose tool position is nearest the path's start (the
+/// `initial_deg` of the run: a task path has no joint angles of its own).
+fn run_task_path<'py, const N: usize>(
+    py: Python<'py>,
+    arm: &Arm<f64, N>,
+    control: &HybridTaskLoop<N>,
+    path: &PyTaskPath,
+    run: &ArmRun<'py>,
+) -> PyResult<Bound<'py, PyDict>> {
+    if (path.ts - control.sample_time()).abs() > 1e-9 * control.sample_time() {
+        return Err(bad("trajectory", "must have the loop's sample time"));
+    }
+    if run.initial.is_none() {
+        return Err(bad(
+            "initial_deg",
+            "is required with a pam.TaskPath: the joint angles the run starts from",
+        ));
+    }
+    let samples = path.hybrid_targets::<N>()?;
+    let mut reference = HybridPath::new(&samples, path.ts).map_err(KernelError)?;
+    let start = reference.at_tick(0);
+    run_arm_loop(
+        py,
+        arm,
+        *control,
+        &mut reference,
+        start,
+        SVector::zeros(),
+        run,
+    )
 }
 
 /// Registers this module's functions and classes.

@@ -9,6 +9,7 @@ use crate::PA_PER_BAR;
 
 pub(crate) mod cascade;
 pub(crate) mod design;
+pub(crate) mod hybrid_task;
 pub(crate) mod interaction;
 pub(crate) mod joint;
 pub(crate) mod pressure;
@@ -96,6 +97,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyActuation>()?;
     cascade::register(m)?;
     design::register(m)?;
+    hybrid_task::register(m)?;
     interaction::register(m)?;
     joint::register(m)?;
     pressure::register(m)?;
