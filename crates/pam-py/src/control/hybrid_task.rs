@@ -29,6 +29,7 @@ pub(crate) type HybridTaskLoop<const N: usize> =
     ControlLoop<f64, HybridTaskStage<f64, N>, ArmMeasurements<f64, N>>;
 
 /// The loop of either supported size.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone)]
 pub(crate) enum AnyHybridTask {
     H2(HybridTaskLoop<2>),
