@@ -206,7 +206,7 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
 }
 
 /// `J^-1`, refused for a non-finite or numerically singular `J`.
-pub(crate) fn inverse_checked<T: Real, const N: usize>(
+fn inverse_checked<T: Real, const N: usize>(
     j: &SMatrix<T, N, N>,
 ) -> Result<SMatrix<T, N, N>, Error> {
     if !j.iter().all(|x| x.is_finite()) {

@@ -35,7 +35,6 @@ mod inverse;
 mod kinematics;
 pub use kinematics::{IkConfig, IkSolution};
 mod mass;
-pub(crate) use mass::inverse_checked;
 mod spatial;
 #[cfg(test)]
 mod tests;

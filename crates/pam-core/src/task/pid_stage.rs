@@ -10,7 +10,7 @@
 //! ```
 //!
 //! with `J` the task Jacobian, augmented for a redundant arm (`N > M`,
-//! eq. 3-4, [`augmented_jacobian`]), and `g^_x = J^-T g^(q)` from the
+//! eq. 3-4, [`augmented_jacobian`]), and `g^_x = J^-T g^(q)` of the
 //! stage's model chain ([`SerialChain::task_space_gravity`]) when gravity
 //! compensation is on. Units: `x` in m on a position row and rad on an
 //! orientation or augmented row (times the units of `b` on the latter),
@@ -29,16 +29,19 @@
 //!   `e_o = r sin(theta) = (n x n_d + s x s_d + a x a_d) / 2` (Siciliano et
 //!   al., *Robotics: Modelling, Planning and Control*, sec. 3.7.3): the
 //!   rotation-vector difference for small errors.
-//! - **Hold.** A numerically singular `J` (its `J_1 J_1^T` not positive
-//!   definite, or its 1-norm condition number above `1 / (64 eps)`), or a
-//!   non-finite torque, leaves the PIDs untouched and returns the last
-//!   finite command (zero torque before the first); the safety gate never
-//!   sees it, so the loop does not fault and resumes once the pose is
-//!   regular again.
+//! - **Gravity.** For a square regular `J`, `J^T g^_x = g^(q)`: the stage
+//!   adds the model's gravity torques ([`SerialChain::gravity_torques`])
+//!   after `J^T` instead of forming `J^-T` and undoing it, the same torque
+//!   without an inverse in the tick.
+//! - **Hold.** A singular `J_1` (`J_1 J_1^T` not positive definite to
+//!   rounding, [`augmented_jacobian`]'s refusal) or a non-finite torque
+//!   leaves the PIDs untouched and returns the last finite command (zero
+//!   torque before the first); the safety gate never sees it, so the loop
+//!   does not fault and resumes once the pose is regular again.
 
 use crate::control::joint::ToolPoint;
 use crate::control::pid::PidConfig;
-use crate::dynamics::{inverse_checked, SerialChain};
+use crate::dynamics::SerialChain;
 use crate::error::{positive, Error};
 use crate::pipeline::{ArmCommand, ArmMeasurements, Stage};
 use crate::real::{Finite, Real};
@@ -129,7 +132,7 @@ impl<T: Real, const N: usize, const M: usize> TaskPidStage<T, N, M> {
         Ok(self)
     }
 
-    /// True when the last tick held its command (a singular `J` or a
+    /// True when the last tick held its command (a singular `J_1` or a
     /// non-finite torque).
     pub fn holding(&self) -> bool {
         self.holding
@@ -141,12 +144,6 @@ impl<T: Real, const N: usize, const M: usize> TaskPidStage<T, N, M> {
         let j1 = self.axes.jacobian(&self.chain, q, &self.tool).ok()?;
         let b = self.null.get(..N.saturating_sub(M)).unwrap_or(&[]);
         let j = augmented_jacobian(&j1, b).ok()?;
-        let gravity = if self.gravity {
-            self.chain.task_space_gravity(q, &j).ok()?
-        } else {
-            inverse_checked(&j).ok()?;
-            SVector::zeros()
-        };
         let dq = self.angles.map_or_else(SVector::zeros, |last| q - last);
         self.coordinate += j * dq;
         let mut error = reference - self.coordinate;
@@ -156,9 +153,15 @@ impl<T: Real, const N: usize, const M: usize> TaskPidStage<T, N, M> {
         {
             *e = t;
         }
-        let u = self
-            .pid
-            .update(&(self.coordinate + error), &self.coordinate, &gravity, &j);
+        let mut u = self.pid.update(
+            &(self.coordinate + error),
+            &self.coordinate,
+            &SVector::zeros(),
+            &j,
+        );
+        if self.gravity {
+            u += self.chain.gravity_torques(q);
+        }
         let u = match self.limits {
             Some(l) => u.zip_map(&l, |t, m| t.clamp(-m, m)),
             None => u,
