@@ -23,6 +23,7 @@ STEPS = [
     "pam_rst_step",
     "pam_rls_update",
     "pam_adaptive_step",
+    "pam_task7_step",
     "pam_rst_init_design",
     "pam_adaptive_init",
 ]

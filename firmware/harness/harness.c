@@ -2666,6 +2666,189 @@ static void check_adaptive(void) {
           "adaptive reset");
 }
 
+/* ------------------------------------------------------------------ */
+/* Seed 004's task-space PID (pam_task7_*). The plant is a stand-in     */
+/* written here, a 7-joint chain whose joints move at q' = tau / d (no  */
+/* inertia, no gravity: the loop runs without gravity compensation):    */
+/* the law's sign and convergence, not the arm's dynamics, are checked. */
+
+static const float TASK_TS = 0.001f;
+static const double TASK_DAMPING = 1.0; /* N m s/rad */
+static const double TASK_POSE_DEG[PAM_TASK7_JOINTS] = {20, 40, -30, 60, 20, -40, 10};
+static const double TASK_STEP_M = 0.02; /* along x */
+enum { TASK_TICKS = 3000 };             /* 3 s */
+
+static PamTask7 task_never_initialised;
+static int task_ticks;
+
+static void task_options(PamTask7Options *o) {
+    memset(o, 0, sizeof *o);
+    o->ts_s = TASK_TS;
+    for (int k = 0; k < PAM_TASK7_JOINTS; k++) {
+        o->kp[k] = k < 3 ? 400.0f : k < 6 ? 50.0f : 5.0f;
+        o->kd[k] = k < 3 ? 0.5f : k < 6 ? 0.05f : 0.0f;
+        o->torque_limit_nm[k] = 50.0f;
+    }
+    o->null_vector[2] = 0.1f; /* the upper arm's rotation, as seed 004's b */
+}
+
+static void task_reading(const double q[PAM_TASK7_JOINTS], PamArm7Reading *r) {
+    memset(r, 0, sizeof *r);
+    for (int k = 0; k < PAM_TASK7_JOINTS; k++) {
+        r->angle_rad[k] = (float)q[k];
+    }
+}
+
+static double task_distance(const float *a, const float *b) {
+    double s = 0.0;
+    for (int i = 0; i < 3; i++) {
+        s += ((double)a[i] - b[i]) * ((double)a[i] - b[i]);
+    }
+    return sqrt(s);
+}
+
+static int task_torques_zero(const PamArm7Command *c) {
+    for (int k = 0; k < PAM_TASK7_JOINTS; k++) {
+        if (c->motor_torque_nm[k] != 0.0f || c->valve_up_v[k] != 0.0f ||
+            c->valve_down_v[k] != 0.0f) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static void check_task7(void) {
+    static PamTask7 t;
+    PamTask7Options o, bad;
+    PamTask7Target target, here, now;
+    PamArm7Reading reading;
+    PamArm7Command cmd, untouched;
+    double q[PAM_TASK7_JOINTS];
+    float qf[PAM_TASK7_JOINTS];
+
+    CHECK(pam_task7_size() == sizeof(PamTask7) && pam_task7_align() == _Alignof(PamTask7),
+          "PamTask7: %zu bytes, %zu-aligned in C; %zu, %zu in Rust", sizeof(PamTask7),
+          _Alignof(PamTask7), pam_task7_size(), pam_task7_align());
+    CHECK(sizeof(PamTask7Target) == 28 && sizeof(PamTask7Options) == 152,
+          "task structs: %zu, %zu bytes", sizeof(PamTask7Target), sizeof(PamTask7Options));
+
+    for (int k = 0; k < PAM_TASK7_JOINTS; k++) {
+        q[k] = rad(TASK_POSE_DEG[k]);
+        qf[k] = (float)q[k];
+    }
+    task_options(&o);
+    task_reading(q, &reading);
+    memset(&target, 0, sizeof target);
+    memset(&untouched, 0x5a, sizeof untouched);
+    cmd = untouched;
+
+    /* NULL, misuse and bad options. */
+    CHECK(pam_task7_init(NULL, &o) == PAM_ERR_BAD_POINTER &&
+              pam_task7_init(&t, NULL) == PAM_ERR_BAD_POINTER &&
+              pam_task7_fault(&t) == PAM_ERR_NOT_INITIALIZED,
+          "task7_init(NULL)");
+    CHECK(pam_task7_step(&task_never_initialised, &target, &reading, &cmd) ==
+                  PAM_ERR_NOT_INITIALIZED &&
+              pam_task7_step(NULL, &target, &reading, &cmd) == PAM_ERR_BAD_POINTER &&
+              memcmp(&cmd, &untouched, sizeof cmd) == 0 &&
+              pam_task7_reset(&task_never_initialised) == PAM_ERR_NOT_INITIALIZED &&
+              pam_task7_fault(NULL) == PAM_ERR_BAD_POINTER &&
+              pam_task7_holding(&task_never_initialised) == PAM_ERR_NOT_INITIALIZED &&
+              pam_task7_holding(NULL) == PAM_ERR_BAD_POINTER,
+          "zero-filled or NULL PamTask7");
+    const struct {
+        int field;
+        float value;
+        int32_t want;
+    } cases[] = {
+        {0, 0.0f, PAM_ERR_INVALID_TS},  {0, NAN, PAM_ERR_INVALID_TS},
+        {1, -1.0f, PAM_ERR_CONFIG},     {2, NAN, PAM_ERR_CONFIG},
+        {3, -0.1f, PAM_ERR_CONFIG},     {4, 0.0f, PAM_ERR_CONFIG},
+        {5, INFINITY, PAM_ERR_CONFIG},  {6, 2.0f, PAM_ERR_INVALID_ARG},
+        {6, 1.0f, PAM_OK},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        bad = o;
+        switch (cases[i].field) {
+        case 0: bad.ts_s = cases[i].value; break;
+        case 1: bad.kp[3] = cases[i].value; break;
+        case 2: bad.kd[0] = cases[i].value; break;
+        case 3: bad.derivative_filter_s = cases[i].value; break;
+        case 4: bad.torque_limit_nm[6] = cases[i].value; break;
+        case 5: bad.null_vector[1] = cases[i].value; break;
+        default: bad.gravity = (int32_t)cases[i].value; break;
+        }
+        pam_task7_init(&t, &o);
+        int32_t rc = pam_task7_init(&t, &bad);
+        CHECK(rc == cases[i].want && (rc == PAM_OK) == (pam_task7_fault(&t) == PAM_OK),
+              "task7_init case %zu: %d, not %d", i, rc, cases[i].want);
+    }
+    qf[3] = NAN;
+    CHECK(pam_task7_tool_pose(NULL, &here) == PAM_ERR_BAD_POINTER &&
+              pam_task7_tool_pose(qf, NULL) == PAM_ERR_BAD_POINTER &&
+              pam_task7_tool_pose(qf, &here) == PAM_ERR_INVALID_ARG,
+          "task7_tool_pose bad calls");
+    qf[3] = (float)q[3];
+
+    /* A 2 cm step along x from where the tool is, against the stand-in. */
+    CHECK(pam_task7_init(&t, &o) == PAM_OK && pam_task7_tool_pose(qf, &here) == PAM_OK,
+          "task7_init, tool_pose");
+    target = here;
+    target.position_m[0] += (float)TASK_STEP_M;
+    int ok = 1, valves = 1;
+    double first = 0.0;
+    for (int n = 0; n < TASK_TICKS; n++) {
+        task_reading(q, &reading);
+        ok = ok && pam_task7_step(&t, &target, &reading, &cmd) == PAM_OK &&
+             pam_task7_holding(&t) == 0;
+        task_ticks++;
+        for (int k = 0; k < PAM_TASK7_JOINTS; k++) {
+            ok = ok && isfinite(cmd.motor_torque_nm[k]) && fabsf(cmd.motor_torque_nm[k]) <= 50.0f;
+            valves = valves && cmd.valve_up_v[k] == 0.0f && cmd.valve_down_v[k] == 0.0f;
+            if (n == 0) first += (double)cmd.motor_torque_nm[k] * cmd.motor_torque_nm[k];
+            q[k] += TASK_TS * cmd.motor_torque_nm[k] / TASK_DAMPING;
+            qf[k] = (float)q[k];
+        }
+    }
+    pam_task7_tool_pose(qf, &now);
+    double err = task_distance(now.position_m, target.position_m);
+    double turn = task_distance(now.rotation_rad, here.rotation_rad);
+    if (verbose) {
+        printf("task7: 2 cm step, after %.1f s: position error %.2e m, orientation %.2e rad "
+               "(first torque %.2f N m)\n",
+               TASK_TICKS * TASK_TS, err, turn, sqrt(first));
+    }
+    CHECK(ok && valves && sqrt(first) > 1.0 && err < 1e-4 && turn < 1e-3,
+          "task7 step toward the reference: error %.2e m, orientation %.2e rad", err, turn);
+
+    /* The arm stretched up (every z axis on one line) is singular: the
+     * loop holds its last command (zero after a reset), without a fault. */
+    double zero[PAM_TASK7_JOINTS] = {0};
+    task_reading(zero, &reading);
+    CHECK(pam_task7_reset(&t) == PAM_OK &&
+              pam_task7_step(&t, &target, &reading, &cmd) == PAM_OK &&
+              pam_task7_holding(&t) == 1 && task_torques_zero(&cmd),
+          "task7 singular pose: holding %d", pam_task7_holding(&t));
+
+    /* A NaN reading latches the fault: zero torque until reset. */
+    task_reading(q, &reading);
+    pam_task7_reset(&t);
+    int32_t good = pam_task7_step(&t, &target, &reading, &cmd);
+    reading.angle_rad[4] = NAN;
+    int32_t rc = pam_task7_step(&t, &target, &reading, &cmd);
+    int held = task_torques_zero(&cmd);
+    task_reading(q, &reading);
+    held = held && pam_task7_step(&t, &target, &reading, &cmd) == rc && task_torques_zero(&cmd);
+    CHECK(good == PAM_OK && rc == PAM_FAULT_NONFINITE_MEASUREMENT && held &&
+              pam_task7_fault(&t) == rc,
+          "task7 NaN reading: %d", rc);
+    target.rotation_rad[1] = NAN;
+    CHECK(pam_task7_reset(&t) == PAM_OK && pam_task7_fault(&t) == PAM_OK &&
+              pam_task7_step(&t, &target, &reading, &cmd) == PAM_FAULT_NONFINITE_SETPOINT &&
+              task_torques_zero(&cmd),
+          "task7 reset, then a NaN reference");
+}
+
 int main(void) {
     verbose = getenv("PAM_HARNESS_VERBOSE") != NULL;
     check_abi();
@@ -2688,12 +2871,13 @@ int main(void) {
     check_rst_seed002();
     check_rls();
     check_adaptive();
+    check_task7();
     FILE *out = failed ? stderr : stdout;
     fprintf(out,
             "firmware harness: %d ticks (cascade %d, hybrid %d, arm %d, of which seed 003's "
-            "loop %d, rst %d, adaptive %d), %d RLS samples, %d passed, %d failed\n",
-            cascade_ticks + hybrid_ticks + arm_ticks + rst_ticks + adaptive_ticks, cascade_ticks,
-            hybrid_ticks, arm_ticks, arm_seed003_ticks, rst_ticks, adaptive_ticks, rls_samples,
-            passed, failed);
+            "loop %d, rst %d, adaptive %d, task %d), %d RLS samples, %d passed, %d failed\n",
+            cascade_ticks + hybrid_ticks + arm_ticks + rst_ticks + adaptive_ticks + task_ticks,
+            cascade_ticks, hybrid_ticks, arm_ticks, arm_seed003_ticks, rst_ticks, adaptive_ticks,
+            task_ticks, rls_samples, passed, failed);
     return failed ? 1 : 0;
 }

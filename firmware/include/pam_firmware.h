@@ -11,7 +11,8 @@
  *   pam_arm7_plant_*  a test plant: pam-core's seed 003 arm and RK4 step,
  *   pam_rst_*         the RST pole-placement controller (seeds 001, 002),
  *   pam_rls_*         on-line ARX identification (UD recursive least squares),
- *   pam_adaptive_*    seed 002's adaptive pole-placement loop.
+ *   pam_adaptive_*    seed 002's adaptive pole-placement loop,
+ *   pam_task7_*       seed 004's task-space PID on a 7-joint chain.
  *
  * Units are SI: rad, Pa (gauge), s, N, N*m; valve commands in V (0..10,
  * 5 = closed).
@@ -600,6 +601,94 @@ int32_t pam_arm7_plant_read(const PamArm7Plant *plant, const float state[PAM_ARM
 /* sizeof / _Alignof PamArm7Plant as the library sees them. */
 size_t pam_arm7_plant_size(void);
 size_t pam_arm7_plant_align(void);
+
+/* ------------------------------------------------------------------ */
+/* Seed 004's task-space PID (Yu, Rosen, Li, section IV, eq. 17-19, 25) */
+/* on a 7-joint torque-driven chain: u = J^T u_x, J the tool's six task */
+/* rows over one augmented row h' = ((1 - J1^T (J1 J1^T)^-1 J1) b)^T    */
+/* (eq. 3-4), u_x a PID per row (derivative on the measurement, the     */
+/* velocity J q' from the angles' backward difference), optionally plus */
+/* g^_x = J^-T g^(q) from the chain's model. The chain is seed 003's    */
+/* 7-axis arm (tool: the flange centre, 0.07 m out on link 7), every    */
+/* joint driven as a torque motor. Readings and command are the arm's   */
+/* structs: pressures 0; valves and references 0 out, motor_torque_nm.  */
+
+#define PAM_TASK7_JOINTS 7
+#define PAM_TASK7_SIZE 4096
+#define PAM_TASK7_ALIGN 8
+
+/*
+ * Storage for one task-space loop, allocated by the caller; opaque.
+ * Zero-filled storage reports PAM_ERR_NOT_INITIALIZED until pam_task7_init
+ * succeeds.
+ */
+typedef struct PamTask7 {
+    PAM_ALIGNAS(PAM_TASK7_ALIGN) unsigned char opaque[PAM_TASK7_SIZE];
+} PamTask7;
+
+/* The task-space reference, base frame. 28 bytes. */
+typedef struct PamTask7Target {
+    float position_m[3];   /* the tool point */
+    float rotation_rad[3]; /* the tool's orientation as a rotation vector (axis * angle);
+                            * its error is r sin(theta) of R_d R^T */
+    float augmented;       /* x_a, x_a' = h' q' (seed 004: 0) */
+} PamTask7Target;
+
+/* How pam_task7_init builds the loop. Rows in PamTask7Target's order:
+ * x, y, z (N/m, N/(m s), N s/m), the three rotation rows (N m/rad, ...),
+ * the augmented row. 152 bytes. */
+typedef struct PamTask7Options {
+    float ts_s;                /* sample time (s), finite and > 0 */
+    float kp[PAM_TASK7_JOINTS];
+    float ki[PAM_TASK7_JOINTS];
+    float kd[PAM_TASK7_JOINTS]; /* on the measurement (eq. 19) */
+    float derivative_filter_s;  /* the derivative's filter (s), >= 0; 0: none */
+    float null_vector[PAM_TASK7_JOINTS];     /* b of eq. (4) */
+    float torque_limit_nm[PAM_TASK7_JOINTS]; /* per joint, finite and > 0 */
+    int32_t gravity;           /* 1: eq. (25)'s gravity compensation; 0: none */
+} PamTask7Options;
+
+/*
+ * Builds the loop of *options into *out (its previous contents do not
+ * matter). Returns PAM_OK; PAM_ERR_BAD_POINTER (out or options
+ * NULL/misaligned); PAM_ERR_INVALID_TS; PAM_ERR_INVALID_ARG for a gravity
+ * flag other than 0 or 1; PAM_ERR_CONFIG for a gain or filter negative or
+ * not finite, a torque limit not finite and > 0, a non-finite b. On
+ * failure *out is marked not initialised.
+ */
+int32_t pam_task7_init(PamTask7 *out, const PamTask7Options *options);
+
+/*
+ * One tick: the reference and the readings in, the torques out.
+ * Returns PAM_OK, also while a numerically singular Jacobian (or a
+ * non-finite torque) holds the last command (pam_task7_holding); a
+ * PAM_FAULT_* code (> 0) while the loop holds its safe command (every
+ * torque 0), latched by a NaN or infinite reference, reading or command,
+ * a reading beyond any sensor's range or an angle jump, until
+ * pam_task7_reset; or a negative code (nothing written, loop not advanced).
+ * out may overlap the inputs.
+ */
+int32_t pam_task7_step(PamTask7 *a, const PamTask7Target *target, const PamArm7Reading *reading,
+                       PamArm7Command *out);
+
+/* Clears the PIDs, the last command and any latched fault. PAM_OK or < 0. */
+int32_t pam_task7_reset(PamTask7 *a);
+
+/* The latched fault: PAM_OK, PAM_FAULT_* (> 0), or < 0. */
+int32_t pam_task7_fault(const PamTask7 *a);
+
+/* 1 when the last tick held the command before it (singular Jacobian),
+ * 0 when it computed its own; < 0 for a bad or uninitialised a. */
+int32_t pam_task7_holding(const PamTask7 *a);
+
+/* The tool's pose at angle_rad as a reference (augmented 0): the target
+ * that holds the tool where it is. PAM_OK, PAM_ERR_BAD_POINTER, or
+ * PAM_ERR_INVALID_ARG for a non-finite angle (nothing written). */
+int32_t pam_task7_tool_pose(const float angle_rad[PAM_TASK7_JOINTS], PamTask7Target *out);
+
+/* sizeof / _Alignof PamTask7 as the library sees them. */
+size_t pam_task7_size(void);
+size_t pam_task7_align(void);
 
 /* ------------------------------------------------------------------ */
 /* The RST pole-placement controller (seeds 001, 002): R u = H r - G y, */

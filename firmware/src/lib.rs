@@ -23,6 +23,8 @@
 //!   (`pam_rls_*`).
 //! * [`adaptive`]: seed 002's adaptive pole-placement loop
 //!   (`pam_adaptive_*`).
+//! * [`task`]: seed 004's task-space PID on a 7-joint torque-driven chain
+//!   (`pam_task7_*`).
 //!
 //! What building and linking this crate proves:
 //!
@@ -58,6 +60,7 @@ pub mod hybrid;
 pub mod rig;
 pub mod rls;
 pub mod rst;
+pub mod task;
 
 pub use adaptive::{PAM_ADAPTIVE_ALIGN, PAM_ADAPTIVE_PARAMS, PAM_ADAPTIVE_SIZE};
 pub use arm::{
@@ -74,6 +77,7 @@ pub use hybrid::{
 pub use rig::{PAM_RIG_ALIGN, PAM_RIG_MAX_SUBSTEPS, PAM_RIG_SIZE, PAM_RIG_STATES};
 pub use rls::{PAM_RLS_ALIGN, PAM_RLS_MAX_HISTORY, PAM_RLS_MAX_PARAMS, PAM_RLS_SIZE};
 pub use rst::{PAM_RST_ALIGN, PAM_RST_CAPACITY, PAM_RST_SIZE};
+pub use task::{PamTask7Options, PAM_TASK7_ALIGN, PAM_TASK7_JOINTS, PAM_TASK7_SIZE};
 
 /// Success.
 pub const PAM_OK: i32 = 0;
