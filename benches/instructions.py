@@ -13,7 +13,9 @@ one counting method of the benches). Release profile, x86-64, f64 and f32.
 The rows: ``crates/pam-core/examples/tick_calls.rs`` for the seed 000
 ticks (cascade; hybrid in free motion and in contact; impedance), their
 floors (``crates/pam-core/examples/floors/``), seed 002's adaptive sample
-(high and minimum order) and one simulated second of the flagship;
+(high and minimum order), one simulated second of the flagship, and
+seed 004's task-space PID tick and admittance tick on the 7-joint chain
+(``benches/task7.rs``);
 ``crates/pam-core/examples/arm_calls.rs`` for the seed 003 arm's ticks.
 Before counting, ``tick_calls check`` runs each floor beside its loop on
 the same readings and the valve commands must agree within
@@ -50,7 +52,14 @@ FLOOR_TOLERANCE = {"f64": 1e-9, "f32": 1e-3}
 #: The seed 000 ticks, each with a floor, counted over --ticks ticks.
 SEED000 = ["cascade", "hybrid_free", "hybrid_contact", "impedance"]
 #: Rows without a floor: (row, unit, calls per count).
-OTHERS = [("adaptive_high", "sample", 1000), ("adaptive_min", "sample", 1000), ("redesign", "design", 1000), ("flagship_second", "second", 1)]
+OTHERS = [
+    ("adaptive_high", "sample", 1000),
+    ("adaptive_min", "sample", 1000),
+    ("redesign", "design", 1000),
+    ("flagship_second", "second", 1),
+    ("task_pid7", "tick", 20_000),
+    ("admittance7", "tick", 20_000),
+]
 #: The seed 003 arm's rows (arm_calls function, calls per count).
 ARM = [
     ("arm7_cascade_f64", "arm7_tick"),

@@ -13,7 +13,10 @@
 //! loop, high- and minimum-order design, every sample redesigning),
 //! `redesign` (one high-order `RstLaw::from_design` alone, from the models
 //! the recorded run estimated) and `flagship_second` (one simulated second of seed 000 Fig. 8 with the
-//! cascade, RK4 at 0.1 ms). The replays are the criterion benches' own
+//! cascade, RK4 at 0.1 ms); `task_pid7` (one tick of seed 004's task-space
+//! PID loop on the 7-joint chain) and `admittance7` (one admittance tick:
+//! three sensors fused, six PID admittance axes), replaying 1 s of their
+//! recording (`benches/task7.rs`). The replays are the criterion benches' own
 //! (`benches/seed000_runs.rs`, `benches/seed002_runs.rs`); each checks the
 //! loop's mode on a copy before counting and its fault status after.
 //!
@@ -41,6 +44,7 @@ use pam_core::Real;
 include!("../../../benches/logging.rs");
 include!("../../../benches/seed000_runs.rs");
 include!("../../../benches/seed002_runs.rs");
+include!("../../../benches/task7.rs");
 
 /// A floor program: one tick, the valve commands (V).
 trait Floor<T>: Copy {
@@ -248,6 +252,37 @@ fn flagship_seconds<T: Real>(n: usize) -> f64 {
     black_box(sum)
 }
 
+/// `n` ticks of the task-space PID loop replaying its 1 s recording; a
+/// checksum of the torques.
+fn task_pid7<T: Real>(n: usize) -> f64 {
+    let inputs = task7_inputs::<T>(1000);
+    let mut control = black_box(task7_loop::<T>());
+    let mut sum = 0.0;
+    for (r, m) in inputs.iter().cycle().take(n) {
+        sum += control
+            .tick(black_box(*r), black_box(m))
+            .motor_torque
+            .sum()
+            .as_f64();
+    }
+    assert_eq!(control.fault(), None, "the replayed loop faulted");
+    assert!(!control.stages().holding(), "the replayed loop held");
+    black_box(sum)
+}
+
+/// `n` admittance ticks on the same recording's readings; a checksum of
+/// the reference offsets.
+fn admittance7<T: Real>(n: usize) -> f64 {
+    let inputs = task7_inputs::<T>(1000);
+    let mut admittance = black_box(Admittance7::<T>::new());
+    let mut sum = 0.0;
+    for (_, m) in inputs.iter().cycle().take(n) {
+        sum += admittance.tick(black_box(m)).sum().as_f64();
+    }
+    assert!(sum.is_finite(), "the admittance gave a non-finite offset");
+    black_box(sum)
+}
+
 /// Row `name` at precision `T`, `n` times.
 fn row<T: Real>(name: &str, n: usize) -> Option<f64> {
     Some(match name {
@@ -263,6 +298,8 @@ fn row<T: Real>(name: &str, n: usize) -> Option<f64> {
         "adaptive_min" => adaptive::<T>(DesignOrder::Minimum, n),
         "redesign" => redesigns::<T>(n),
         "flagship_second" => flagship_seconds::<T>(n),
+        "task_pid7" => task_pid7::<T>(n),
+        "admittance7" => admittance7::<T>(n),
         _ => return None,
     })
 }
