@@ -53,7 +53,7 @@ stubtest: build $(TEST_DEPS)
 	$(PY) -m mypy.stubtest pam._pam
 
 bench: build
-	cargo bench -p pam-core --bench ticks --bench adaptive --bench dynamics
+	cargo bench -p pam-core --bench ticks --bench adaptive --bench dynamics --bench task
 	$(PY) benches/compare.py
 	$(MAKE) bench-dynamics
 
