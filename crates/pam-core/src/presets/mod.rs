@@ -18,8 +18,11 @@
 //!   control of a seven axes hybrid electric/pneumatic robot arm*: the
 //!   7-axis arm (chain, muscles and motors, sensors) and its decentralised
 //!   cascade.
+//! * [`seed004`]: Yu, Rosen & Li, *PID admittance control for an upper
+//!   limb exoskeleton*: the EXO-UL7 with its wearer's arm.
 
 pub mod seed000;
 pub mod seed001;
 pub mod seed002;
 pub mod seed003;
+pub mod seed004;
