@@ -18,7 +18,10 @@
 //! minus its bearing's viscous friction `d q'`, `tau_limits` the stops
 //! ([`LimitStops`]) and `w_k` the wrench the
 //! environment applies at force-sensor site `k` (a point on a link), `J_k`
-//! that point's geometric Jacobian.
+//! that point's geometric Jacobian: the held wrench
+//! ([`Arm::set_external_wrench`]) plus what touches the site
+//! ([`Arm::set_environment`]: a simulated human, a wall), evaluated from the
+//! site's position and velocity.
 //!
 //! # State
 //!
@@ -34,6 +37,7 @@ use crate::pipeline::{
     ArmCommand, ArmMeasurements, Measurements, MusclePair, Wrench, MAX_FORCE_SENSORS,
 };
 use crate::plant::actuator::{MotorJoint, MuscleJoint};
+use crate::plant::environment::Environment;
 use crate::plant::muscle::Dmsp20;
 use crate::plant::rig::PulleyGeometry;
 use crate::plant::stops::LimitStops;
@@ -93,6 +97,7 @@ pub struct Arm<T, const N: usize> {
     joints: [ArmJoint<T>; N],
     sites: [Option<ForceSite<T>>; MAX_FORCE_SENSORS],
     external: [Wrench<T>; MAX_FORCE_SENSORS],
+    environment: [Environment<T>; MAX_FORCE_SENSORS],
 }
 
 impl<T: Real, const N: usize> Arm<T, N> {
@@ -122,6 +127,7 @@ impl<T: Real, const N: usize> Arm<T, N> {
             joints,
             sites,
             external: [Wrench::zeros(); MAX_FORCE_SENSORS],
+            environment: [Environment::Free; MAX_FORCE_SENSORS],
         };
         arm.relax_hysteresis(&SVector::zeros());
         Ok(arm)
@@ -161,6 +167,90 @@ impl<T: Real, const N: usize> Arm<T, N> {
     /// The wrenches applied at the sites.
     pub fn external_wrenches(&self) -> &[Wrench<T>; MAX_FORCE_SENSORS] {
         &self.external
+    }
+
+    /// Puts `environment` at sensor site `site` from now on (a human starts
+    /// its path at the simulator's next first run); `OutOfRange("site")`
+    /// if there is no such site.
+    pub fn set_environment(
+        &mut self,
+        site: usize,
+        environment: Environment<T>,
+    ) -> Result<(), Error> {
+        if !self.sites.get(site).is_some_and(Option::is_some) {
+            return Err(Error::OutOfRange("site"));
+        }
+        if let Some(e) = self.environment.get_mut(site) {
+            *e = environment;
+        }
+        Ok(())
+    }
+
+    /// What touches each site.
+    pub fn environments(&self) -> &[Environment<T>; MAX_FORCE_SENSORS] {
+        &self.environment
+    }
+
+    /// Each site's base-frame position (m) and velocity (m/s) at `(q, q')`
+    /// for the sites an environment touches (`None` elsewhere, and where the
+    /// chain cannot say).
+    fn touched_sites(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> [Option<(Vector3<T>, Vector3<T>)>; MAX_FORCE_SENSORS] {
+        let mut out = [None; MAX_FORCE_SENSORS];
+        if !self.environment.iter().any(Environment::touches) {
+            return out;
+        }
+        let frames = self.chain.forward_kinematics(q);
+        for ((o, site), env) in out.iter_mut().zip(&self.sites).zip(&self.environment) {
+            if let (Some(s), true) = (site, env.touches()) {
+                let frame = frames.get(s.link);
+                let jac = self.chain.jacobian(q, s.link, &s.point);
+                if let (Some(f), Ok(j)) = (frame, jac) {
+                    let v = (j * qd).fixed_rows::<3>(0).into_owned();
+                    *o = Some((f * nalgebra::Point3::from(s.point)).coords).map(|p| (p, v));
+                }
+            }
+        }
+        out
+    }
+
+    /// The wrench at each site: the held one plus its environment's.
+    fn site_wrenches(
+        &self,
+        q: &SVector<T, N>,
+        qd: &SVector<T, N>,
+    ) -> [Wrench<T>; MAX_FORCE_SENSORS] {
+        let mut out = self.external;
+        for ((w, env), motion) in out
+            .iter_mut()
+            .zip(&self.environment)
+            .zip(self.touched_sites(q, qd))
+        {
+            if let Some((p, v)) = motion {
+                *w += env.wrench(&p, &v);
+            }
+        }
+        out
+    }
+
+    /// The wrench each site's environment applies in `state` (zero where
+    /// nothing touches).
+    pub fn contact_wrenches(&self, state: &ArmState<T, N>) -> [Wrench<T>; MAX_FORCE_SENSORS] {
+        let (q, qd) = (Self::positions(state), Self::velocities(state));
+        let mut out = [Wrench::zeros(); MAX_FORCE_SENSORS];
+        for ((w, env), motion) in out
+            .iter_mut()
+            .zip(&self.environment)
+            .zip(self.touched_sites(&q, &qd))
+        {
+            if let Some((p, v)) = motion {
+                *w = env.wrench(&p, &v);
+            }
+        }
+        out
     }
 
     /// Joint positions of `state`.
@@ -245,9 +335,9 @@ impl<T: Real, const N: usize> Arm<T, N> {
     }
 
     /// Joint torques of the external wrenches: `sum_k J_k^T w_k`.
-    fn external_torques(&self, q: &SVector<T, N>) -> SVector<T, N> {
+    fn external_torques(&self, q: &SVector<T, N>, qd: &SVector<T, N>) -> SVector<T, N> {
         let mut tau = SVector::<T, N>::zeros();
-        for (site, w) in self.sites.iter().zip(self.external.iter()) {
+        for (site, w) in self.sites.iter().zip(self.site_wrenches(q, qd).iter()) {
             if let Some(s) = site {
                 if w.iter().any(|x| *x != T::zero()) {
                     match self.chain.jacobian(q, s.link, &s.point) {
@@ -277,7 +367,8 @@ impl<T: Real, const N: usize> Arm<T, N> {
             }
         }
         let mut wrenches = [Wrench::zeros(); MAX_FORCE_SENSORS];
-        for ((out, site), w) in wrenches.iter_mut().zip(&self.sites).zip(&self.external) {
+        let applied = self.site_wrenches(&Self::positions(state), &Self::velocities(state));
+        for ((out, site), w) in wrenches.iter_mut().zip(&self.sites).zip(&applied) {
             if site.is_some() {
                 *out = *w;
             }
@@ -302,7 +393,7 @@ impl<T: Real, const N: usize> Arm<T, N> {
         for (j, &qi) in self.joints.iter().zip(q.iter()) {
             in_range("initial_angle", qi, j.limits.min, j.limits.max)?;
         }
-        let hold = self.chain.gravity_torques(q) - self.external_torques(q);
+        let hold = self.chain.gravity_torques(q) - self.external_torques(q, &SVector::zeros());
         let mut state = ArmState::<T, N>::zeros();
         let mut dp = SVector::<T, N>::zeros();
         for ((((mut col, j), &qi), &need), d) in state
@@ -358,7 +449,7 @@ impl<T: Real, const N: usize> Plant<T> for Arm<T, N> {
     fn derivatives(&self, x: &ArmState<T, N>, command: &ArmCommand<T, N>) -> ArmState<T, N> {
         let (q, qd) = (Self::positions(x), Self::velocities(x));
         let (actuator, rates) = self.actuators(x, command);
-        let mut tau = actuator + self.external_torques(&q);
+        let mut tau = actuator + self.external_torques(&q, &qd);
         for ((t, j), (&qi, &qdi)) in tau
             .iter_mut()
             .zip(&self.joints)
@@ -384,11 +475,29 @@ impl<T: Real, const N: usize> Plant<T> for Arm<T, N> {
     }
 }
 
+impl<T: Real, const N: usize> Arm<T, N> {
+    /// Each touched site's environment told where its site is in `state`.
+    fn move_environments(
+        &mut self,
+        state: &ArmState<T, N>,
+        act: fn(&mut Environment<T>, &Vector3<T>),
+    ) {
+        let motion = self.touched_sites(&Self::positions(state), &Self::velocities(state));
+        for (env, m) in self.environment.iter_mut().zip(motion) {
+            if let Some((p, _)) = m {
+                act(env, &p);
+            }
+        }
+    }
+}
+
 /// The arm in the simulator: the trace keeps per joint the true position
 /// and velocity, the gauge pressures (NaN on a motor joint) and the
-/// actuator's torque (N m, hysteresis and gear friction included). Muscle
-/// hysteresis is unloaded at the first run's start and committed after
-/// every step.
+/// actuator's torque (N m, hysteresis and gear friction included), and the
+/// wrench each site's environment applies (`contact_wrench`, site-major
+/// `[F; M]`, zero where nothing touches). Muscle hysteresis is unloaded at
+/// the first run's start and committed after every step; so are the
+/// environments (a human restarts its path, then advances a step).
 impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
     type Readings = ArmMeasurements<T, N>;
     const SIGNALS: &'static [Signal] = &[
@@ -397,6 +506,7 @@ impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
         Signal::per_joint("pressure_up", N),
         Signal::per_joint("pressure_down", N),
         Signal::per_joint("actuator_torque", N),
+        Signal::vector("contact_wrench", 6 * MAX_FORCE_SENSORS),
     ];
     fn true_readings(&self, state: &ArmState<T, N>) -> ArmMeasurements<T, N> {
         Arm::true_readings(self, state)
@@ -416,12 +526,19 @@ impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
             }));
         }
         row.extend(self.actuator_torques(state).iter().copied());
+        row.extend(
+            self.contact_wrenches(state)
+                .iter()
+                .flat_map(|w| w.iter().copied()),
+        );
     }
     fn start(&mut self, state: &ArmState<T, N>) {
         self.relax_hysteresis(&Self::positions(state));
+        self.move_environments(state, Environment::restart);
     }
     fn after_step(&mut self, state: &ArmState<T, N>) {
         self.advance_hysteresis(state);
+        self.move_environments(state, Environment::advance);
     }
     /// The fastest of the muscle valves' spool lags and the motors' torque
     /// lags.

@@ -6,13 +6,15 @@
 //! hysteresis ([`hysteresis`]) and the 1-DoF antagonistic rig of seed 000
 //! ([`rig`]). The plants of one paper each: the published ARX models
 //! ([`arx`]), seed 001's cylinder-driven joint ([`joint001`]) and seed
-//! 002's PWM-switched elbow ([`elbow`]).
+//! 002's PWM-switched elbow ([`elbow`]). What an arm touches at a sensor
+//! site, the simulated human and a wall: [`environment`].
 
 pub mod actuator;
 pub mod arm;
 pub mod arx;
 pub mod caldwell;
 pub mod elbow;
+pub mod environment;
 pub mod hysteresis;
 pub mod joint001;
 pub mod muscle;
