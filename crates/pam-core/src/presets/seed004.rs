@@ -18,7 +18,9 @@ use crate::plant::arm::{Arm, ArmJoint, ForceSite, JointActuator};
 use crate::plant::stops::LimitStops;
 use crate::presets::seed003::seed003_motor;
 use crate::real::Real;
-use nalgebra::{Matrix3, Point3, SVector, Vector3};
+use crate::task::fusion::{ForceFusion, SensorMount};
+use crate::task::pid_admittance::HumanArm;
+use nalgebra::{Isometry3, Matrix3, Point3, SVector, Translation3, UnitQuaternion, Vector3};
 
 /// Joints of the EXO-UL7.
 pub const SEED004_JOINTS: usize = 7;
@@ -273,6 +275,63 @@ pub fn seed004_arm<T: Real>() -> Result<Arm<T, SEED004_JOINTS>, Error> {
         });
     }
     Arm::new(chain, joints, sites)
+}
+
+/// The simulated wearer's hand impedance, `K_m / (T_m^2 s^2 + 2 xi_m T_m
+/// s + 1)` of seed 004 section III (our choice; the paper gives none):
+/// `K_m = 300 N/m`, the lower end of the hand stiffness measured by
+/// Mussa-Ivaldi, Hogan & Bizzi, *Neural, mechanical, and geometric factors
+/// subserving arm posture in humans* (1985, 300-800 N/m); `T_m = 0.1 s`
+/// (a 1.6 Hz natural frequency: the slow, voluntary motions of the
+/// exoskeleton's use) and `xi_m = 0.7`.
+pub fn seed004_human<T: Real>() -> HumanArm<T> {
+    HumanArm {
+        gain: T::lit(300.0),
+        time_constant: T::lit(0.1),
+        damping_ratio: T::lit(0.7),
+    }
+}
+
+/// The loop's sample time (s): 1 ms (our choice; the paper gives none).
+pub const SEED004_SAMPLE_TIME: f64 = 1e-3;
+
+/// The null-space vector `b` of eq. (4) (rad): J3, the upper arm's
+/// rotation, so the augmented row `h' = P b` is the elbow's swivel about
+/// the shoulder-wrist line, the redundant motion of a human arm.
+pub const SEED004_NULL_VECTOR: [f64; SEED004_JOINTS] = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0];
+
+/// Seed 004's three sensors on the arm's `sites` (site `i` is sensor
+/// `i`: the handle, the upper-arm cuff, the forearm cuff), each frame at
+/// its site with its link's axes, with force weights `w` and moment
+/// weights `v`. The cuffs' moments are carried to the base origin
+/// (`r_i x f_i`, seed 004), the handle's kept. `Err(OutOfRange("site"))`
+/// where the arm has no site, and [`ForceFusion::new`]'s.
+pub fn seed004_fusion<T: Real>(
+    sites: &[Option<ForceSite<T>>; MAX_FORCE_SENSORS],
+    w: [T; MAX_FORCE_SENSORS],
+    v: [T; MAX_FORCE_SENSORS],
+) -> Result<ForceFusion<T, MAX_FORCE_SENSORS>, Error> {
+    let mut mounts = [SensorMount {
+        link: 0,
+        placement: Isometry3::identity(),
+        force_weight: T::zero(),
+        moment_weight: T::zero(),
+        transfer: false,
+    }; MAX_FORCE_SENSORS];
+    for (k, (((m, site), &wk), &vk)) in mounts.iter_mut().zip(sites).zip(&w).zip(&v).enumerate() {
+        let s = site.ok_or(Error::OutOfRange("site"))?;
+        *m = SensorMount {
+            link: s.link,
+            placement: Isometry3::from_parts(
+                Translation3::from(s.point),
+                UnitQuaternion::identity(),
+            ),
+            force_weight: wk,
+            moment_weight: vk,
+            transfer: k > 0,
+        };
+    }
+    ForceFusion::new(mounts)
 }
 
 #[cfg(test)]

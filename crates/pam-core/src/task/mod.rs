@@ -20,6 +20,7 @@ pub mod impedance;
 pub mod kinematics;
 pub mod pid;
 pub mod pid_admittance;
+pub mod pid_admittance_stage;
 pub mod pid_stage;
 pub mod stage;
 #[cfg(test)]
