@@ -69,6 +69,8 @@ VALID_FOR: dict[str, dict[str, Any]] = {
     "fuse_wrenches": {"q": np.zeros(7), "readings": [[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]], "sensors": [{"link": 6}]},
     "admittance_tuning": {"rule": "seed004", "gain": 50.0, "time_constant": 0.2, "damping_ratio": 0.7},
     "PidAdmittance": {"proportional": 0.01},
+    "PidAdmittanceLoop": {"arm": _pam.Arm.seed004(), "admittance": (0.005, 0.004, 0.0), "kp": [500.0] * 7,
+                          "ki": [0.0] * 7, "kd": [20.0] * 7},
     "TaskSpacePid": TASK_PID,
     "TaskSpacePid.update": {"desired": [0.0, 0.1], "measured": [0.0, 0.0], "jacobian": np.eye(2)},
     "check_theorem1": {"chain": PLANAR, "kp": [400.0, 300.0], "ki": [1.0, 1.0], "kd": [30.0, 30.0],

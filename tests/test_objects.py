@@ -56,6 +56,7 @@ EXAMPLES: dict[str, list[Callable[[], Any]]] = {
     "Arm": [
         pam.Arm.seed003_rig,
         pam.Arm.seed003,
+        pam.Arm.seed004,
         lambda: pam.Arm(chain2(), [{"kind": "muscle", "limits_deg": (-40.0, 40.0)}, {"kind": "motor", "torque_limit": 5.0}], sites=[(1, (0.2, 0.0, 0.0))]),
     ],
     "ArxPlant": [lambda: pam.ArxPlant("seed001"), lambda: pam.ArxPlant("seed002", equation_noise=0.01, measurement_noise=0.002, seed=7)],
@@ -100,6 +101,12 @@ EXAMPLES: dict[str, list[Callable[[], Any]]] = {
         lambda: pam.JointTrajectory.sampled(np.linspace([0.0, 0.0], [5.0, -5.0], 20), ts=0.001),
     ],
     "Pid": [lambda: pam.Pid(ts=0.01, kp=1.0), lambda: pam.Pid(ts=0.01, kp=2.0, ki=0.5, kd=0.01, derivative_filter=0.02, out_min=-1.0, out_max=1.0, anti_windup="back_calculation")],
+    "PidAdmittanceLoop": [
+        lambda: pam.PidAdmittanceLoop(pam.Arm.seed004(), admittance=(0.005, 0.004, 0.0), kp=[500.0] * 3 + [20.0] * 4,
+                                      ki=[0.0] * 7, kd=[40.0] * 3 + [1.0] * 4),
+        lambda: pam.PidAdmittanceLoop(pam.Arm.seed004(), admittance=[(0.01, 0.0, 0.0)] * 6, kp=[300.0] * 7,
+                                      ki=[1.0] * 7, kd=[20.0] * 7, gravity=False, force_weights=[1.0, 0.0, 0.0]),
+    ],
     "PidAdmittance": [
         lambda: pam.PidAdmittance(ts=0.01, proportional=0.02, integral=0.1, derivative=0.001),
         lambda: pam.PidAdmittance(ts=0.002, proportional=0.01, derivative=0.002, derivative_filter=0.01),
@@ -178,6 +185,10 @@ BEHAVIOUR: dict[str, Callable[[Any], Any]] = {
     "JointLoop": lambda loop: [loop.step([1.0] * loop.dof, [0.5 * k] * loop.dof, [3.5] * loop.dof, [2.5] * loop.dof) for k in range(5)],
     "JointTrajectory": lambda t: t.values(50),
     "Pid": lambda p: p.run(*series(4)),
+    "PidAdmittanceLoop": lambda loop: pam._pam.simulate_arm(
+        pam.Arm.seed004(), loop, pam.JointTrajectory([30.0, 20.0, 0.0, 90.0, 0.0, 10.0, 0.0], ts=loop.ts), duration=0.05,
+        wrenches=[(0.01, 0, (5.0, 0.0, 0.0, 0.0, 0.0, 0.0))],
+    ),
     "PidAdmittance": lambda a: [a.run(np.sin(np.linspace(0.0, 6.0, 40))), a.position],
     "PwmElbow": lambda e: [e.step(d) for d in np.linspace(0, 1, 30)],
     "Rig": rig_run,

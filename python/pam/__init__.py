@@ -43,6 +43,7 @@ from pam._pam import (
     RstController,
     Setpoint,
     PidAdmittance,
+    PidAdmittanceLoop,
     TaskSpacePid,
     admittance_tuning,
     augmented_jacobian,
@@ -68,7 +69,7 @@ from pam._pam import (
 import inspect as _inspect
 import reprlib as _reprlib
 
-from pam import arms, lti, scenarios, seed000, seed002_muscle, seed003, urdf
+from pam import arms, lti, scenarios, seed000, seed002_muscle, seed003, seed004, urdf
 from pam.lti import linearize, loop_gain, solve_diophantine
 from pam.run import Run, StepMetrics, load_run, simulate
 from pam.sweeps import SweepResult, sweep

@@ -722,6 +722,10 @@ class Arm:
     def seed003() -> Arm:
         """The seed 003 7-axis arm as the kernel's preset builds it."""
     @staticmethod
+    def seed004() -> Arm:
+        """Seed 004's EXO-UL7 worn by a 75 kg, 1.75 m adult: seven motor
+        joints, sites 0 handle, 1 upper-arm cuff, 2 forearm cuff."""
+    @staticmethod
     def seed003_rig() -> Arm:
         """Seed 003's single-joint test rig (section 2): a 3 kg arm on a
         horizontal axis driven by one muscle pair, a force site at its end."""
@@ -829,7 +833,7 @@ class JointTrajectory:
 
 def simulate_arm(
     arm: Arm,
-    loop: JointLoop,
+    loop: JointLoop | PidAdmittanceLoop,
     trajectory: JointTrajectory,
     *,
     duration: float,
@@ -846,8 +850,13 @@ def simulate_arm(
     faults: Sequence[Fault] = ...,
     reset_at: Sequence[float] = ...,
     progress: Callable[[int, int], object] | None = None,
+    environment: Sequence[dict[str, Any]] = ...,
 ) -> dict[str, Any]:
-    """Arrays of shape ``(rows, N)`` keyed setpoint, setpoint_velocity,
+    """``environment``: per entry ``{"site", "kind": "human", "path": [(t s,
+    (x, y, z) m)], "gain", "time_constant", "damping_ratio"}`` or ``{"site",
+    "kind": "wall", "point", "normal", "stiffness", "damping"}``; the trace's
+    ``contact_wrench`` ``(rows, 18)`` holds each site's ``[F; M]``.
+    Arrays of shape ``(rows, N)`` keyed setpoint, setpoint_velocity,
     angle, velocity, pressure_up, pressure_down, actuator_torque,
     measured_angle, valve_up, valve_down, pressure_ref_up,
     pressure_ref_down, motor_torque_command, feedforward_torque,
@@ -1064,6 +1073,7 @@ class AdmittanceFilter:
 
 __all__ += [
     "PidAdmittance",
+    "PidAdmittanceLoop",
     "TaskSpacePid",
     "admittance_tuning",
     "augmented_jacobian",
@@ -1173,6 +1183,35 @@ class PidAdmittance:
     @property
     def position(self) -> float: ...
     def reset(self) -> None: ...
+
+@final
+class PidAdmittanceLoop:
+    """Seed 004's loop on a 7-joint arm: three sensors fused, a PID
+    admittance per task row (eq. 14-15), the task-space PID (eq. 19, 25)."""
+
+    def __new__(
+        cls,
+        arm: Arm,
+        *,
+        admittance: ArrayLike,
+        kp: Sequence[float],
+        ki: Sequence[float],
+        kd: Sequence[float],
+        ts: float = 0.001,
+        derivative_filter: float = 0.0,
+        gravity: bool = True,
+        force_weights: Sequence[float] = (1.0, 1.0, 1.0),
+        moment_weights: Sequence[float] = (1.0, 0.0, 0.0),
+        b: Sequence[float] | None = None,
+    ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
+    @property
+    def ts(self) -> float: ...
+    @property
+    def fault(self) -> str | None: ...
+    def reset(self) -> None: ...
+    def fused_wrench(self) -> list[float]: ...
 
 @final
 class TaskSpacePid:

@@ -3,20 +3,23 @@
 use crate::control::cascade::PyCascadeLoop;
 use crate::control::interaction;
 use crate::control::joint::{AnyJointConfig, PyJointLoop};
-use crate::convert::{entries_at, numbers_at, whole, MAX_TICKS};
+use crate::convert::{entries_at, number, numbers_at, required, vector3, whole, MAX_TICKS};
 use crate::faults::{Event, FaultyArm, FaultyRig, FaultySensors, PyFault, Schedule};
 use crate::objects::{kwargs, object_pymethods, Built};
 use crate::plant::arm::{AnyArm, PyArm};
 use crate::plant::PyRig;
+use crate::task::PyPidAdmittanceLoop;
 use crate::{bad, fault_name, KernelError, PA_PER_BAR};
 use nalgebra::SVector;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pam_core::control::cascade::CascadePositionLoop;
-use pam_core::control::joint::{JointSpaceConfig, JointSpaceLoop};
+use pam_core::control::joint::JointSpaceLoop;
 use pam_core::dynamics::MAX_JOINTS;
 use pam_core::pipeline::Loop;
+use pam_core::pipeline::MAX_FORCE_SENSORS;
 use pam_core::pipeline::{Actuation, ArmCommand, ArmMeasurements, Drives, Measurements, Wrench};
 use pam_core::plant::arm::{Arm, JointActuator};
+use pam_core::plant::environment::{Environment, Human, Wall};
 use pam_core::plant::rig::RigState;
 use pam_core::real::Finite;
 use pam_core::sim::integrate::{ErrorNorm, Plant};
@@ -30,6 +33,7 @@ use pam_core::sim::simulator::{max_plant_dt, SUGGESTED_TOLERANCE};
 use pam_core::sim::{
     Recorded, Signal, Simulated, Simulator, Trace, DEFAULT_PLANT_DT, MAX_SUBSTEPS,
 };
+use pam_core::task::pid_admittance::HumanArm;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -993,18 +997,21 @@ pub(crate) struct ArmRun<'py> {
     progress: Option<Bound<'py, PyAny>>,
 }
 
-/// Runs `config`'s loop on `arm` along `trajectory` (moves or samples).
-fn run_arm<'py, const N: usize>(
+/// Runs `control` on `arm` along `trajectory` (moves or samples).
+fn run_arm<'py, const N: usize, L>(
     py: Python<'py>,
     arm: &Arm<f64, N>,
-    config: &JointSpaceConfig<f64, N>,
+    control: L,
     trajectory: &PyJointTrajectory,
     run: &ArmRun<'py>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, PyDict>>
+where
+    L: ArmLoop<N, Setpoint = JointTarget<f64, N>>,
+{
     if trajectory.samples.is_empty() {
         let mut reference = trajectory.build::<N>()?;
         let start = reference.at(0.0);
-        run_arm_on(py, arm, config, &mut reference, start, run)
+        run_arm_loop(py, arm, control, &mut reference, start, start.position, run)
     } else {
         if trajectory.dof() != N {
             return Err(bad(
@@ -1015,26 +1022,8 @@ fn run_arm<'py, const N: usize>(
         let targets = trajectory.targets::<N>();
         let mut reference = SampledTrajectory::new(&targets, trajectory.ts).map_err(KernelError)?;
         let start = reference.at_tick(0);
-        run_arm_on(py, arm, config, &mut reference, start, run)
+        run_arm_loop(py, arm, control, &mut reference, start, start.position, run)
     }
-}
-
-/// Runs `config`'s loop on `arm` from rest along `reference`, which
-/// starts at `start_target` (the start angles unless `initial_deg`).
-fn run_arm_on<'py, const N: usize, R>(
-    py: Python<'py>,
-    arm: &Arm<f64, N>,
-    config: &JointSpaceConfig<f64, N>,
-    reference: &mut R,
-    start_target: JointTarget<f64, N>,
-    run: &ArmRun<'py>,
-) -> PyResult<Bound<'py, PyDict>>
-where
-    R: Reference<f64, Value = JointTarget<f64, N>> + Send,
-{
-    let control = config.build().map_err(KernelError)?;
-    let start = start_target.position;
-    run_arm_loop(py, arm, control, reference, start_target, start, run)
 }
 
 /// Runs `control` on `arm` along `reference` from rest at equilibrium (GIL
@@ -1185,12 +1174,12 @@ where
 #[pyo3(signature = (arm, r#loop, trajectory, *, duration, plant_dt = 1e-4, every = 1, cold_start = false,
     initial_deg = None, mean_pressure_bar = 3.0, encoder_bits = 17, pressure_noise_bar = 0.002,
     wrench_noise = 0.1, seed = 1, wrenches = Vec::new(), faults = Vec::new(), reset_at = Vec::new(),
-    progress = None))]
+    progress = None, environment = Vec::new()))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_arm<'py>(
     py: Python<'py>,
     arm: PyRef<'py, PyArm>,
-    r#loop: PyRef<'py, PyJointLoop>,
+    r#loop: &Bound<'py, PyAny>,
     trajectory: PyRef<'py, PyJointTrajectory>,
     duration: f64,
     plant_dt: f64,
@@ -1206,9 +1195,11 @@ fn simulate_arm<'py>(
     faults: Vec<PyFault>,
     reset_at: Vec<f64>,
     progress: Option<Bound<'py, PyAny>>,
+    environment: Vec<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let progress = callable(progress)?;
     let every = whole("every", every, 1, MAX_TICKS)?;
+    let environment = environments(&environment, plant_dt)?;
     let encoder_bits = whole("encoder_bits", encoder_bits, 1, 32)?;
     let seed = whole("seed", seed, 0, u64::MAX)?;
     let mut events = Vec::with_capacity(wrenches.len());
@@ -1230,7 +1221,16 @@ fn simulate_arm<'py>(
         }
         events.push((time, site, Wrench::from(w)));
     }
-    if (trajectory.ts - r#loop.ts()).abs() > 1e-9 * r#loop.ts() {
+    let loop_ts = if let Ok(l) = r#loop.cast::<PyJointLoop>() {
+        l.borrow().ts()
+    } else if let Ok(l) = r#loop.cast::<PyPidAdmittanceLoop>() {
+        Loop::sample_time(&l.borrow().inner)
+    } else {
+        return Err(pyo3::exceptions::PyTypeError::new_err(
+            "loop must be a pam.JointLoop or a pam.PidAdmittanceLoop",
+        ));
+    };
+    if (trajectory.ts - loop_ts).abs() > 1e-9 * loop_ts {
         return Err(bad("trajectory", "must have the loop's sample time"));
     }
     let run = ArmRun {
@@ -1247,17 +1247,130 @@ fn simulate_arm<'py>(
         progress,
     };
     let mismatch = || bad("loop", "was built for an arm with another number of joints");
-    match (&arm.inner, &r#loop.config) {
-        (AnyArm::A1(a), AnyJointConfig::J1(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A2(a), AnyJointConfig::J2(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A3(a), AnyJointConfig::J3(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A4(a), AnyJointConfig::J4(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A5(a), AnyJointConfig::J5(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A6(a), AnyJointConfig::J6(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A7(a), AnyJointConfig::J7(c)) => run_arm(py, a, c, &trajectory, &run),
-        (AnyArm::A8(a), AnyJointConfig::J8(c)) => run_arm(py, a, c, &trajectory, &run),
+    if let Ok(l) = r#loop.cast::<PyPidAdmittanceLoop>() {
+        let AnyArm::A7(a) = &arm.inner else {
+            return Err(mismatch());
+        };
+        let control = l.borrow().inner;
+        return run_arm(py, &touched(a, &environment)?, control, &trajectory, &run);
+    }
+    let config = r#loop.cast::<PyJointLoop>()?.borrow().config;
+    macro_rules! joint_run {
+        ($a:expr, $c:expr) => {
+            run_arm(
+                py,
+                &touched($a, &environment)?,
+                $c.build().map_err(KernelError)?,
+                &trajectory,
+                &run,
+            )
+        };
+    }
+    match (&arm.inner, &config) {
+        (AnyArm::A1(a), AnyJointConfig::J1(c)) => joint_run!(a, c),
+        (AnyArm::A2(a), AnyJointConfig::J2(c)) => joint_run!(a, c),
+        (AnyArm::A3(a), AnyJointConfig::J3(c)) => joint_run!(a, c),
+        (AnyArm::A4(a), AnyJointConfig::J4(c)) => joint_run!(a, c),
+        (AnyArm::A5(a), AnyJointConfig::J5(c)) => joint_run!(a, c),
+        (AnyArm::A6(a), AnyJointConfig::J6(c)) => joint_run!(a, c),
+        (AnyArm::A7(a), AnyJointConfig::J7(c)) => joint_run!(a, c),
+        (AnyArm::A8(a), AnyJointConfig::J8(c)) => joint_run!(a, c),
         _ => Err(mismatch()),
     }
+}
+
+/// `simulate_arm`'s `environment`: per entry a dict with `site` and
+/// `kind`, `"human"` (seed 004's simulated human: `path` of `(time s,
+/// (x, y, z) m)`, `gain` N/m, `time_constant` s, `damping_ratio`; run at
+/// `plant_dt`) or `"wall"` (`point` m, `normal`, `stiffness` N/m,
+/// `damping` N s/m).
+fn environments(
+    items: &[Bound<'_, PyAny>],
+    plant_dt: f64,
+) -> PyResult<Vec<(usize, Environment<f64>)>> {
+    let mut out = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        let d = crate::convert::entries(
+            "environment",
+            item,
+            &[
+                "site",
+                "kind",
+                "path",
+                "gain",
+                "time_constant",
+                "damping_ratio",
+                "point",
+                "normal",
+                "stiffness",
+                "damping",
+            ],
+        )?;
+        let site: i128 = required(&d, "site", i)?
+            .extract()
+            .map_err(|_| bad("environment", "site must be an integer"))?;
+        let site = whole("site", site, 0usize, MAX_FORCE_SENSORS - 1)?;
+        let kind: String = required(&d, "kind", i)?
+            .extract()
+            .map_err(|_| bad("environment", "kind must be 'human' or 'wall'"))?;
+        let num = |key: &'static str| -> PyResult<f64> { number(key, &required(&d, key, i)?) };
+        let env = match kind.as_str() {
+            "human" => {
+                let path: Vec<(f64, Bound<'_, PyAny>)> = required(&d, "path", i)?
+                    .extract()
+                    .map_err(|_| bad("path", "must be a list of (time s, (x, y, z) m)"))?;
+                let path = path
+                    .iter()
+                    .map(|(t, p)| Ok((*t, vector3("path", p)?)))
+                    .collect::<PyResult<Vec<_>>>()?;
+                let arm = HumanArm {
+                    gain: num("gain")?,
+                    time_constant: num("time_constant")?,
+                    damping_ratio: num("damping_ratio")?,
+                };
+                Environment::Human(Human::new(arm, &path, plant_dt).map_err(|e| {
+                    KernelError(e.renamed(match e.parameter() {
+                        "dt" => "plant_dt",
+                        p => p,
+                    }))
+                })?)
+            }
+            "wall" => Environment::Wall(
+                Wall::new(
+                    vector3("point", &required(&d, "point", i)?)?,
+                    vector3("normal", &required(&d, "normal", i)?)?,
+                    num("stiffness")?,
+                    num("damping")?,
+                )
+                .map_err(KernelError)?,
+            ),
+            _ => {
+                return Err(bad(
+                    "environment",
+                    &format!("kind must be 'human' or 'wall' (got {kind:?})"),
+                ))
+            }
+        };
+        out.push((site, env));
+    }
+    Ok(out)
+}
+
+/// A copy of `arm` with the environments at their sites.
+fn touched<const N: usize>(
+    arm: &Arm<f64, N>,
+    environment: &[(usize, Environment<f64>)],
+) -> PyResult<Arm<f64, N>> {
+    let mut out = *arm;
+    for &(site, env) in environment {
+        out.set_environment(site, env).map_err(|_| {
+            bad(
+                "environment",
+                &format!("site {site} is not a force site of the arm"),
+            )
+        })?;
+    }
+    Ok(out)
 }
 
 /// Registers this module's functions and classes.

@@ -10,12 +10,17 @@ use std::any::Any;
 use crate::convert::{entries, floats, number, required, values, vector3, whole};
 use crate::dynamics::{dispatch, link_index, output, row_major, AnyChain, PyChain};
 use crate::objects::{kwargs, object_pymethods, Built};
+use crate::plant::arm::{AnyArm, PyArm};
 use crate::{bad, KernelError};
 use nalgebra::{Isometry3, SMatrix, SVector, Translation3, UnitQuaternion, Vector3};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArrayLike1, PyArrayLikeDyn};
 use pam_core::control::joint::ToolPoint;
 use pam_core::control::pid::{DerivativeOn, PidConfig};
 use pam_core::dynamics::{SerialChain, MAX_JOINTS};
+use pam_core::pipeline::{ArmCommand, ArmMeasurements, Chain, ControlLoop, Loop};
+use pam_core::plant::arm::JointActuator;
+use pam_core::presets::seed004::{seed004_fusion, SEED004_NULL_VECTOR, SEED004_SAMPLE_TIME};
+use pam_core::sim::setpoint::JointTarget;
 use pam_core::task::admittance::{AdmittanceFilter, AxisImpedance};
 use pam_core::task::fusion::{ForceFusion, SensorMount};
 use pam_core::task::kinematics::{
@@ -25,6 +30,8 @@ use pam_core::task::pid::TaskPid;
 use pam_core::task::pid_admittance::{
     AdmittanceGains, DeadTimeProcess, HumanArm, PidAdmittance, PidTuning,
 };
+use pam_core::task::pid_admittance_stage::{PidAdmittanceLoop, PidAdmittanceStage};
+use pam_core::task::pid_stage::TaskPidStage;
 use pam_core::task::theorem::{
     check, Condition, Conditions, DiagonalGains, SmallestGains, Workspace, MAX_NODES,
 };
@@ -901,6 +908,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyAdmittanceFilter>()?;
     m.add_class::<PyPidAdmittance>()?;
     m.add_class::<PyTaskSpacePid>()?;
+    m.add_class::<PyPidAdmittanceLoop>()?;
     m.add_function(wrap_pyfunction!(task_jacobian, m)?)?;
     m.add_function(wrap_pyfunction!(null_space_projector_of, m)?)?;
     m.add_function(wrap_pyfunction!(augmented_jacobian_of, m)?)?;
@@ -925,4 +933,164 @@ fn each_force<'py>(
         .map(step)
         .collect::<Vec<_>>()
         .into_pyarray(py)
+}
+
+/// Seed 004's loop on a 7-joint arm with three force sites (`pam.Arm.seed004()`):
+/// the sensors fused, a PID admittance per task row and the task-space
+/// PID (`pam_core::task::pid_admittance_stage`, docs/task-space.md,
+/// "Seed 004"). The tool is site 0; the task rows are the tool's position
+/// and orientation, plus one augmented row (`b`).
+#[pyclass(name = "PidAdmittanceLoop", module = "pam._pam")]
+pub(crate) struct PyPidAdmittanceLoop {
+    pub(crate) inner: PidAdmittanceLoop<f64, 7>,
+    built: Built,
+}
+
+/// The six admittance rows: one `(B_a, D_a, M_a)` for all, or one per row.
+fn admittance_rows(value: &Bound<'_, PyAny>) -> PyResult<[AdmittanceGains<f64>; 6]> {
+    let rows = match floats("admittance", value, &[3]) {
+        Ok(one) => vec![one; 6],
+        Err(_) => {
+            let all = floats("admittance", value, &[6, 3]).map_err(|_| {
+                bad(
+                    "admittance",
+                    "must be (B_a, D_a, M_a) or one such triple per task row (6, 3), finite",
+                )
+            })?;
+            all.chunks(3).map(<[f64]>::to_vec).collect()
+        }
+    };
+    let mut out = [AdmittanceGains {
+        proportional: 0.0,
+        integral: 0.0,
+        derivative: 0.0,
+    }; 6];
+    for (o, r) in out.iter_mut().zip(rows) {
+        if let [p, i, d] = r[..] {
+            *o = AdmittanceGains {
+                proportional: p,
+                integral: i,
+                derivative: d,
+            };
+        }
+    }
+    Ok(out)
+}
+
+object_pymethods!(PyPidAdmittanceLoop {
+    #[new]
+    #[pyo3(signature = (arm, *, admittance, kp, ki, kd, ts = SEED004_SAMPLE_TIME, derivative_filter = 0.0,
+        gravity = true, force_weights = vec![1.0, 1.0, 1.0], moment_weights = vec![1.0, 0.0, 0.0], b = None),
+        text_signature = "(arm, *, admittance, kp, ki, kd, ts=0.001, derivative_filter=0.0, gravity=True, \
+            force_weights=(1.0, 1.0, 1.0), moment_weights=(1.0, 0.0, 0.0), b=None)")]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        arm: &Bound<'_, PyArm>,
+        admittance: &Bound<'_, PyAny>,
+        kp: Vec<f64>,
+        ki: Vec<f64>,
+        kd: Vec<f64>,
+        ts: f64,
+        derivative_filter: f64,
+        gravity: bool,
+        force_weights: Vec<f64>,
+        moment_weights: Vec<f64>,
+        b: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
+        let built = Built::new(kwargs!(py, arm, admittance, kp, ki, kd, ts, derivative_filter,
+            gravity, force_weights, moment_weights, b))?;
+        let arm = arm.borrow();
+        let AnyArm::A7(arm) = &arm.inner else {
+            return Err(bad("arm", "must have 7 joints (seed 004's EXO-UL7: pam.Arm.seed004())"));
+        };
+        let tool = match arm.sites().first().copied().flatten() {
+            Some(s) => ToolPoint { link: s.link, point: s.point },
+            None => return Err(bad("arm", "must have a force site 0 (the tool)")),
+        };
+        let three = |name: &'static str, v: &[f64]| -> PyResult<[f64; 3]> {
+            let a: [f64; 3] = v.try_into().map_err(|_| bad(name, "must have one weight per sensor (3)"))?;
+            if a.iter().all(|x| x.is_finite()) { Ok(a) } else { Err(bad(name, "must be finite")) }
+        };
+        let fusion = seed004_fusion(arm.sites(), three("force_weights", &force_weights)?,
+            three("moment_weights", &moment_weights)?)
+            .map_err(|e| KernelError(e.renamed(match e.parameter() { "site" => "arm", p => p })))?;
+        let b: SVector<f64, 7> = match b {
+            Some(v) => {
+                let a: [f64; 7] = v.try_into().map_err(|_| bad("b", "must have one number per joint (7)"))?;
+                SVector::from(a)
+            }
+            None => SVector::from(SEED004_NULL_VECTOR),
+        };
+        let mut pids = [PidConfig::builder(ts).build().map_err(KernelError)?; 7];
+        for (name, gains) in [("kp", &kp), ("ki", &ki), ("kd", &kd)] {
+            if gains.len() != 7 {
+                return Err(bad(name, "must have one gain per task row: 6 (position, orientation) and the augmented one"));
+            }
+        }
+        for (pid, ((&p, &i), &d)) in pids.iter_mut().zip(kp.iter().zip(&ki).zip(&kd)) {
+            *pid = PidConfig::builder(ts)
+                .gains(p, i, d)
+                .derivative_filter(derivative_filter)
+                .derivative_on(DerivativeOn::Measurement)
+                .build()
+                .map_err(KernelError)?;
+        }
+        let axes = TaskAxes::new([true; 6]).map_err(KernelError)?;
+        let front = PidAdmittanceStage::new(*arm.chain(), tool, axes, fusion, admittance_rows(admittance)?,
+            derivative_filter, ts).map_err(KernelError)?;
+        let limits = SVector::<f64, 7>::from_iterator(arm.joints().iter().map(|j| match j.actuator {
+            JointActuator::Motor(m) => m.config().torque_limit,
+            _ => f64::INFINITY,
+        }));
+        let mut back = TaskPidStage::new(*arm.chain(), tool, axes, &[b], pids, gravity).map_err(KernelError)?;
+        if limits.iter().all(|l| l.is_finite()) {
+            back = back.with_torque_limits(limits).map_err(KernelError)?;
+        }
+        let inner = ControlLoop::new(Chain::new(front, back), ts, ArmCommand::uniform(0.0)).map_err(KernelError)?;
+        Ok(Self { inner, built })
+    }
+
+    /// Sample time (s).
+    #[getter]
+    fn ts(&self) -> f64 {
+        Loop::sample_time(&self.inner)
+    }
+
+    /// The latched fault, or None.
+    #[getter]
+    fn fault(&self) -> Option<&'static str> {
+        Loop::fault(&self.inner).map(crate::fault_name)
+    }
+
+    /// Clears the state and any latched fault.
+    fn reset(&mut self) {
+        Loop::reset(&mut self.inner);
+    }
+
+    /// The fused wrench of the last tick `(fx, fy, fz, mx, my, mz)` (N, N m, base frame).
+    fn fused_wrench(&self) -> Vec<f64> {
+        self.inner.stages().first().fused().iter().copied().collect()
+    }
+});
+
+/// Seed 004's loop holds its start with the gravity compensation (eq. 25)
+/// at the reference: nothing to preset (without it the integrators start
+/// from zero and the arm sags until they catch up).
+impl crate::sim::ArmLoop<7> for PidAdmittanceLoop<f64, 7> {
+    fn preset_at(
+        &mut self,
+        _setpoint: &JointTarget<f64, 7>,
+        _meas: &ArmMeasurements<f64, 7>,
+        _hold: &SVector<f64, 7>,
+    ) -> Result<(), pam_core::Error> {
+        Ok(())
+    }
+    fn still(&self, meas: &ArmMeasurements<f64, 7>) -> JointTarget<f64, 7> {
+        JointTarget {
+            position: meas.angles(),
+            velocity: SVector::zeros(),
+            acceleration: SVector::zeros(),
+        }
+    }
 }

@@ -15,6 +15,7 @@ use pam_core::plant::pneumatics::{Pneumatics, ValveConfig};
 use pam_core::plant::rig::PulleyGeometry;
 use pam_core::plant::stops::LimitStops;
 use pam_core::presets::seed003::{seed003_arm, seed003_rig};
+use pam_core::presets::seed004::seed004_arm;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
@@ -335,6 +336,18 @@ object_pymethods!(PyArm {
         Ok(Self {
             inner: AnyArm::A7(seed003_arm().map_err(KernelError)?),
             built: Built::by(Some("seed003"), kwargs!(py))?,
+        })
+    }
+
+    /// Seed 004's EXO-UL7 worn by a 75 kg, 1.75 m adult
+    /// (`pam_core::presets::seed004`: a modified DH chain, Winter's segment
+    /// table, seven motor joints with human ranges; sites 0 handle, 1
+    /// upper-arm cuff, 2 forearm cuff).
+    #[staticmethod]
+    fn seed004(py: Python<'_>) -> PyResult<Self> {
+        Ok(Self {
+            inner: AnyArm::A7(seed004_arm().map_err(KernelError)?),
+            built: Built::by(Some("seed004"), kwargs!(py))?,
         })
     }
 

@@ -1,0 +1,244 @@
+"""Seed 004: Yu, Rosen, Li, *PID admittance control for an upper limb
+exoskeleton*. The paper has no experiments of its own; these are ours, on
+the simulated EXO-UL7 (``pam.Arm.seed004()``) worn by a simulated human
+(``docs/task-space.md``, "Seed 004"):
+
+* ``seed004-admittance``: the human (a second-order impedance pushing the
+  handle towards its own target, section III) reaches out and back; the
+  PID admittance front (eq. 14-15) tuned by each rule the paper lists
+  (eq. 16, its refs. [16]/[6], Ziegler-Nichols, Cohen-Coon) moves the
+  task-space PID's reference (eq. 19, 25); the contact force's RMS per rule,
+  and a stiff arm (no admittance) for scale.
+* ``seed004-theorem1``: gains from the Theorem 1 checker (eq. 21) drive the
+  arm to a task-space set-point from random large initial errors; gains
+  that violate eq. (21) for contrast.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+from pam import _pam
+from pam.plot import save
+from pam.run import Run
+
+FloatArray = NDArray[np.float64]
+
+#: The pose the arm starts in (deg): shoulder flexed 30, abducted 20, the
+#: elbow at 90, the wrist flexed 10: the handle in front of the chest.
+START_DEG: Final = (30.0, 20.0, 0.0, 90.0, 0.0, 10.0, 0.0)
+
+#: The human's hand impedance ``K_m`` (N/m), ``T_m`` (s), ``xi_m``
+#: (``pam_core::presets::seed004::seed004_human``) and, for the two
+#: process-control rules, a dead time ``tau_m`` (s): the electromechanical
+#: delay of human muscle, about 50 ms (Cavanagh & Komi, *Electromechanical
+#: delay in human skeletal muscle under concentric and eccentric
+#: contractions*, 1979).
+HUMAN: Final = {"gain": 300.0, "time_constant": 0.1, "damping_ratio": 0.7}
+DEAD_TIME: Final = 0.05
+
+#: The task-space PID behind the admittance (eq. 19 with eq. 25's gravity
+#: compensation from the arm's own model): per row x, y, z (N/m, N/(m s),
+#: N s/m), the three orientation rows (N m/rad, ...) and the swivel row.
+TASK_KP: Final = (2000.0, 2000.0, 2000.0, 60.0, 60.0, 60.0, 20.0)
+TASK_KI: Final = (0.0,) * 7
+TASK_KD: Final = (100.0, 100.0, 100.0, 2.0, 2.0, 2.0, 1.0)
+
+#: The human's reach: from the start out by ``REACH`` (m, base frame) and
+#: back, minimum-jerk segments of ``MOVE`` s with holds, ``DURATION`` s in all.
+REACH: Final = (0.10, 0.08, 0.06)
+MOVE: Final = 2.0
+HOLD: Final = 1.5
+DURATION: Final = 0.5 + MOVE + HOLD + MOVE + HOLD
+#: Spacing of the path's points (s); the human's filter smooths between them.
+PATH_STEP: Final = 0.25
+#: The window at the end of each hold over which the residual force is taken (s).
+WINDOW: Final = 0.5
+
+#: The tuning rules compared (``pam.admittance_tuning``), and "stiff": no admittance.
+RULES: Final = ("seed004", "reference16", "ziegler_nichols", "cohen_coon")
+LABELS: Final = {
+    "seed004": "eq. (16)",
+    "reference16": "refs. [16]/[6]",
+    "ziegler_nichols": "Ziegler-Nichols",
+    "cohen_coon": "Cohen-Coon",
+    "stiff": "no admittance (stiff)",
+}
+
+
+def handle(arm: _pam.Arm, q: FloatArray) -> FloatArray:
+    """The handle's base-frame position (m) at joint angles ``q`` (rad), ``(n, 3)`` or ``(3,)``."""
+    link, point = arm.sites[0]
+    return np.asarray(arm.chain.point_position(q, link, point))
+
+
+def reach_path(start: FloatArray) -> list[tuple[float, tuple[float, float, float]]]:
+    """The human's target path: minimum-jerk out, hold, back, hold (time s, point m)."""
+
+    def smooth(s: float) -> float:
+        s = min(max(s, 0.0), 1.0)
+        return 10 * s**3 - 15 * s**4 + 6 * s**5
+
+    out_at, back_at = 0.5, 0.5 + MOVE + HOLD
+    points = []
+    for t in np.arange(0.0, DURATION + 1e-9, PATH_STEP):
+        share = smooth((t - out_at) / MOVE) - smooth((t - back_at) / MOVE)
+        p = start + share * np.asarray(REACH)
+        points.append((float(t), (float(p[0]), float(p[1]), float(p[2]))))
+    return points
+
+
+def human_target(path: list[tuple[float, tuple[float, float, float]]], time: FloatArray) -> FloatArray:
+    """The path interpolated linearly at ``time`` (s), as the kernel's human does, ``(n, 3)``."""
+    times = np.array([t for t, _ in path])
+    points = np.array([p for _, p in path])
+    return np.stack([np.interp(time, times, points[:, k]) for k in range(3)], axis=1)
+
+
+def admittance_gains(rule: str) -> tuple[float, float, float]:
+    """``(B_a, D_a, M_a)`` of eq. (15) from a tuning rule on the human model (as printed)."""
+    if rule in ("seed004", "reference16"):
+        g = _pam.admittance_tuning(rule, gain=HUMAN["gain"], time_constant=HUMAN["time_constant"],
+                                   damping_ratio=HUMAN["damping_ratio"])
+    else:
+        g = _pam.admittance_tuning(rule, gain=HUMAN["gain"], time_constant=HUMAN["time_constant"],
+                                   dead_time=DEAD_TIME)
+    return (float(g["proportional"]), float(g["integral"]), float(g["derivative"]))
+
+
+def run_loop(
+    arm: _pam.Arm,
+    loop: _pam.PidAdmittanceLoop,
+    duration: float,
+    title: str,
+    **options: Any,
+) -> Run:
+    """``simulate_arm`` of ``loop`` holding ``START_DEG`` (or ``initial_deg``), as a ``Run``."""
+    trajectory = _pam.JointTrajectory(list(START_DEG), ts=loop.ts)
+    raw = _pam.simulate_arm(arm, loop, trajectory, duration=duration, **options)
+    fault = raw.pop("fault")
+    for key in ("fault_windows", "reset_times"):
+        raw.pop(key, None)
+    return Run(signals=raw, fault=fault, title=title, extras={}, injected=(), resets=())
+
+
+# --- seed004-admittance ----------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class AdmittanceStudy:
+    """seed004-admittance: the human reaches out and back wearing the arm,
+    under the PID admittance tuned by each rule."""
+
+    target: FloatArray
+    """The human's target ``r(t)`` (m), ``(n, 3)``."""
+    hand: dict[str, FloatArray]
+    """Per rule the handle's position (m), ``(n, 3)``."""
+    gains: dict[str, tuple[float, float, float]]
+    """Per rule ``(B_a, D_a, M_a)`` (m/(N s), m/(N s^2), m/N read as SI)."""
+    runs: dict[str, Run]
+
+    def force(self, key: str) -> FloatArray:
+        """The human's force on the handle (N), ``(n, 3)``."""
+        return np.asarray(self.runs[key]["contact_wrench"])[:, 0:3]
+
+    def rms(self, key: str) -> float:
+        """The contact force's RMS over the run (N, norm)."""
+        f = self.force(key)
+        return float(np.sqrt(np.mean(np.sum(f * f, axis=1)))) if np.all(np.isfinite(f)) else float("nan")
+
+    def residual(self, key: str) -> float:
+        """The mean contact force (N, norm) over the last ``WINDOW`` s of both holds."""
+        t = self.runs[key].time
+        ends = (0.5 + MOVE + HOLD, DURATION)
+        mask = np.zeros(len(t), bool)
+        for end in ends:
+            mask |= (t >= end - WINDOW) & (t < end)
+        return float(np.linalg.norm(self.force(key)[mask], axis=1).mean())
+
+    def summary(self) -> str:
+        lines = []
+        for key, run in self.runs.items():
+            g = self.gains.get(key)
+            gains = "" if g is None else f"B_a {g[0]:.3g}, D_a {g[1]:.3g}, M_a {g[2]:.3g}; "
+            err = np.linalg.norm(self.hand[key] - self.target, axis=1)
+            state = f"FAULT {run.fault}" if run.fault else (
+                f"force RMS {self.rms(key):.1f} N, at the end of the holds {self.residual(key):.2f} N, "
+                f"hand to target max {err.max() * 1e3:.0f} mm")
+            lines.append(f"{LABELS[key]:>22}: {gains}{state}")
+        lines.append(
+            "units: eq. (16) gives K_c = 20 xi T / K_m in s m/N where eq. (15) needs m/(N s), and refs. [16]/[6]'s "
+            "T_d = (T_m + 0.1 xi_m)/(0.8 T_m xi_m) adds seconds to a number; read as SI, the rules give gains that "
+            "differ by orders of magnitude, so the comparison ranks the printed formulas in SI, not the rules as "
+            "their authors meant them (the paper states no units)"
+        )
+        lines.append("seed 004 prints no experiment: no number to compare")
+        return "\n  ".join(lines)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """Contact force norm (N) and the handle's displacement along the reach (m)
+        per rule; writes a PNG when ``path`` is given. Returns the figure."""
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(9.5, 7.0))
+        ax_f, ax_x = fig.subplots(2, 1, sharex=True)
+        first = next(iter(self.runs.values()))
+        u = np.asarray(REACH) / np.linalg.norm(REACH)
+        start = self.target[0]
+        ax_x.plot(first.time, (self.target - start) @ u * 1e3, "k-", lw=1.8, label="human's target r(t)")
+        for key, run in self.runs.items():
+            f = np.linalg.norm(self.force(key), axis=1)
+            ax_f.plot(run.time, f, lw=1.0, label=f"{LABELS[key]} (RMS {self.rms(key):.1f} N)")
+            ax_x.plot(run.time, (self.hand[key] - start) @ u * 1e3, lw=1.0, label=LABELS[key])
+        ax_f.set_ylabel("contact force |f| (N)")
+        finite = [np.nanmax(np.linalg.norm(self.force(k), axis=1)) for k in self.runs if self.runs[k].fault is None]
+        ax_f.set_ylim(0, 1.1 * max([v for v in finite if np.isfinite(v)] + [1.0]))
+        ax_x.set_ylabel("handle along the reach (mm)")
+        ax_x.set_xlabel("time (s)")
+        for ax in (ax_f, ax_x):
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7, loc="upper right")
+        fig.suptitle("seed004-admittance: simulated human reaching with the EXO-UL7, PID admittance per tuning rule",
+                     fontsize=10)
+        fig.tight_layout()
+        return save(fig, path)
+
+
+def admittance_loop(arm: _pam.Arm, gains: tuple[float, float, float]) -> _pam.PidAdmittanceLoop:
+    """The loop with ``gains`` on the three position rows, none on orientation."""
+    return _pam.PidAdmittanceLoop(arm, admittance=[gains] * 3 + [(0.0, 0.0, 0.0)] * 3,
+                                  kp=list(TASK_KP), ki=list(TASK_KI), kd=list(TASK_KD))
+
+
+def seed004_admittance(**_: object) -> AdmittanceStudy:
+    """Seed 004 eq. (14)-(16): the PID admittance with each tuning rule, a simulated human reaching.
+
+    The human pushes the EXO-UL7's handle towards its own minimum-jerk
+    reach and back; the contact force's RMS per rule and a stiff arm."""
+    arm = _pam.Arm.seed004()
+    start = handle(arm, np.radians(START_DEG))
+    path = reach_path(start)
+    human = [{"site": 0, "kind": "human", "path": path, **HUMAN}]
+    runs, hands, gains = {}, {}, {}
+    for key in (*RULES, "stiff"):
+        g = admittance_gains(key) if key != "stiff" else (0.0, 0.0, 0.0)
+        if key != "stiff":
+            gains[key] = g
+        run = run_loop(arm, admittance_loop(arm, g), DURATION, f"seed004-admittance {LABELS[key]}",
+                       environment=human, every=5)
+        runs[key] = run
+        hands[key] = handle(arm, np.asarray(run["angle"]))
+    target = human_target(path, next(iter(runs.values())).time)
+    return AdmittanceStudy(target, hands, gains, runs)
+
+
+#: Scenario name -> function, merged into ``pam.scenarios.SCENARIOS``.
+STUDIES: dict[str, Callable[..., Any]] = {
+    "seed004-admittance": seed004_admittance,
+}
