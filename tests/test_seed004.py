@@ -143,3 +143,30 @@ def test_seed004_admittance_lowers_the_contact_force(admittance: seed004.Admitta
     assert "RMS" in s.summary()
     s.plot(tmp_path / "admittance.png")
     assert (tmp_path / "admittance.png").stat().st_size > 10_000
+
+
+@pytest.fixture(scope="module")
+def theorem() -> seed004.TheoremStudy:
+    return seed004.seed004_theorem1()
+
+
+def test_seed004_theorem1_gains_converge_and_violating_ones_too(theorem: seed004.TheoremStudy, tmp_path) -> None:
+    s = theorem
+    plain = s.report["plain"]
+    # the smallest gains are eq. (21)'s bounds recomputed from the report's numbers
+    beta = np.sqrt(s.report["inertia_min"] * plain["smallest"]["kp"] / 3)
+    assert plain["smallest"]["kp"] == pytest.approx(1.5 * plain["k_g"])
+    assert plain["smallest"]["kd"] == pytest.approx(beta + s.report["inertia_max"])
+    assert s.holds == {"theorem": True, "violating": False}
+    for key in s.gains:
+        ok = [(e, r) for e, r in zip(s.errors[key], s.runs[key]) if r.fault is None]
+        assert len(ok) >= seed004.STARTS // 2, key
+        for e, r in ok:
+            early = e[np.searchsorted(r.time, 2.5)]
+            assert e[-1] < 0.5 * early, key  # still closing in: converging, not parked
+        assert max(float(e[0]) for e, _ in ok) > 0.05  # the starts are large errors
+    # honest contrast: the violating gains also reach 1 cm (eq. 21 is sufficient, not necessary)
+    assert np.nanmax(s.final("violating")) < seed004.TOLERANCE
+    assert "sufficient, not necessary" in s.summary()
+    s.plot(tmp_path / "theorem.png")
+    assert (tmp_path / "theorem.png").stat().st_size > 10_000

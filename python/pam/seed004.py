@@ -238,7 +238,146 @@ def seed004_admittance(**_: object) -> AdmittanceStudy:
     return AdmittanceStudy(target, hands, gains, runs)
 
 
+# --- seed004-theorem1 ------------------------------------------------------------------
+
+#: The workspace Theorem 1 is checked over: each joint ``START_DEG +/- SPAN_DEG``,
+#: ``SAMPLES`` nodes per joint; the starts are drawn from it.
+SPAN_DEG: Final = 20.0
+SAMPLES: Final = 3
+STARTS: Final = 6
+SEED: Final = 4
+SETTLE: Final = 20.0
+#: "Converged": the handle within this of the set-point (m).
+TOLERANCE: Final = 0.01
+AXES: Final = ("vx", "vy", "vz", "wx", "wy", "wz")
+#: The gain sets: from the checker's smallest gains, ``K_p`` times
+#: ``kp``, then ``K_d`` times ``kd`` of its bound and ``K_i`` times ``ki`` of its
+#: bound at that ``K_p``; "theorem" satisfies eq. (21), "violating" breaks all three.
+GAIN_SETS: Final = {"theorem": (1.5, 0.9, 1.2), "violating": (1.5, 5.0, 0.5)}
+
+
+@dataclass(frozen=True)
+class TheoremStudy:
+    """seed004-theorem1: PID (eq. 19, no gravity compensation) to a
+    task-space set-point from random starts, gains from eq. (21) and gains
+    that violate it."""
+
+    report: dict[str, Any]
+    """``check_theorem1``'s report of the workspace (the smallest gains)."""
+    gains: dict[str, tuple[float, float, float]]
+    """Per set ``(K_p, K_i, K_d)``, the same on every row."""
+    holds: dict[str, bool]
+    """Per set: does eq. (21) hold (the checker on those gains)."""
+    errors: dict[str, list[FloatArray]]
+    """Per set, per start, the handle's distance to the set-point (m) per row."""
+    runs: dict[str, list[Run]]
+
+    def final(self, key: str) -> list[float]:
+        """Per start the final error (m); NaN for a run that faulted."""
+        return [float(e[-1]) if r.fault is None else float("nan") for e, r in zip(self.errors[key], self.runs[key])]
+
+    def settle(self, key: str) -> list[float]:
+        """Per start the time (s) after which the error stays below ``TOLERANCE`` (NaN if never)."""
+        out = []
+        for e, r in zip(self.errors[key], self.runs[key]):
+            above = np.flatnonzero(e >= TOLERANCE)
+            if r.fault is not None or (len(above) and above[-1] == len(e) - 1):
+                out.append(float("nan"))
+            else:
+                out.append(float(r.time[above[-1] + 1]) if len(above) else 0.0)
+        return out
+
+    def summary(self) -> str:
+        plain = self.report["plain"]
+        lines = [
+            f"over the workspace: lambda_m(M_x) {self.report['inertia_min']:.4g}, lambda_M(M_x) "
+            f"{self.report['inertia_max']:.4g}, k_g {plain['k_g']:.4g}; smallest K_p {plain['smallest']['kp']:.4g}, "
+            f"K_d {plain['smallest']['kd']:.4g}, K_i at most {plain['smallest']['ki_max']:.4g}"
+        ]
+        for key, (kp, ki, kd) in self.gains.items():
+            final, settle = np.array(self.final(key)), np.array(self.settle(key))
+            faults = sum(r.fault is not None for r in self.runs[key])
+            start = max(float(e[0]) for e in self.errors[key])
+            settled = settle[np.isfinite(settle)]
+            reach = (f"all {len(settled)} within {TOLERANCE * 1e3:.0f} mm after {settled.max():.2f} s"
+                     if len(settled) == STARTS - faults else f"{STARTS - faults - len(settled)} not within "
+                     f"{TOLERANCE * 1e3:.0f} mm in {SETTLE:g} s")
+            lines.append(
+                f"{key:>9} (K_p {kp:.4g}, K_i {ki:.4g}, K_d {kd:.4g}; eq. (21) {'holds' if self.holds[key] else 'violated'}): "
+                f"{STARTS} starts {min(float(e[0]) for e in self.errors[key]) * 1e3:.0f} to {start * 1e3:.0f} mm off, "
+                f"worst final error {np.nanmax(final) * 1e3:.1f} mm, {reach}"
+                + (f"; {faults} run(s) tripped the safety gate (angle jump: a joint moving faster than the "
+                   "gate's plausibility limit), left out" if faults else "")
+            )
+        lines.append(
+            "eq. (21) asks one bound of every row, m and rad alike (lambda_m over all 7 rows); its K_i bound "
+            "(beta lambda_m(K_p) / lambda_M(M_x)) is small, so the integral removes the gravity offset slowly: the "
+            "theorem's gains converge, but slowly; gains violating the K_i and K_d bounds converge faster here: the "
+            "theorem is sufficient, not necessary"
+        )
+        return "\n  ".join(lines)
+
+    def plot(self, path: str | Path | None = None) -> Any:
+        """The handle's distance to the set-point (mm, log scale) per start and
+        gain set; writes a PNG when ``path`` is given. Returns the figure."""
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(9.5, 6.0))
+        axes = fig.subplots(1, len(self.gains), sharey=True)
+        for ax, key in zip(np.atleast_1d(axes), self.gains):
+            for e, r in zip(self.errors[key], self.runs[key]):
+                ax.semilogy(r.time, np.maximum(e, 1e-5) * 1e3, lw=0.9, ls="-" if r.fault is None else ":")
+            ax.axhline(TOLERANCE * 1e3, color="k", lw=0.8, ls="--", label=f"{TOLERANCE * 1e3:.0f} mm")
+            kp, ki, kd = self.gains[key]
+            ax.set_title(f"{key}: K_p {kp:.0f}, K_i {ki:.1f}, K_d {kd:.1f}\neq. (21) "
+                         f"{'holds' if self.holds[key] else 'violated'}", fontsize=9)
+            ax.set_xlabel("time (s)")
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend(fontsize=7)
+        np.atleast_1d(axes)[0].set_ylabel("handle to set-point (mm); dotted: run faulted")
+        fig.suptitle("seed004-theorem1: task-space PID (eq. 19) on the EXO-UL7 from random starts", fontsize=10)
+        fig.tight_layout()
+        return save(fig, path)
+
+
+def seed004_theorem1(**_: object) -> TheoremStudy:
+    """Seed 004 Theorem 1 (eq. 21): checker gains to a set-point from random large errors.
+
+    The gains from ``check_theorem1`` over the workspace, and gains that
+    violate all three conditions, from the same random starts."""
+    arm = _pam.Arm.seed004()
+    link, point = arm.sites[0]
+    q0 = np.radians(START_DEG)
+    span = np.radians(SPAN_DEG)
+    box = {"lower": list(q0 - span), "upper": list(q0 + span), "axes": AXES, "samples": SAMPLES,
+           "b": [[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0]], "link": link, "point": point}
+
+    def check(kp: float, ki: float, kd: float) -> dict[str, Any]:
+        return _pam.check_theorem1(arm.chain, kp=[kp] * 7, ki=[ki] * 7, kd=[kd] * 7, **box)
+
+    report = check(1.0, 1.0, 1.0)
+    smallest = report["plain"]["smallest"]
+    goal = handle(arm, q0)
+    rng = np.random.default_rng(SEED)
+    starts = [np.asarray(START_DEG) + rng.uniform(-SPAN_DEG, SPAN_DEG, 7) for _ in range(STARTS)]
+    gains, holds, errors, runs = {}, {}, {}, {}
+    for key, (fp, fi, fd) in GAIN_SETS.items():
+        kp = fp * smallest["kp"]
+        bounds = check(kp, 1.0, 1.0)["plain"]["bounds"]
+        g = (kp, fi * bounds["ki"], fd * bounds["kd"])
+        gains[key], holds[key] = g, bool(check(*g)["plain"]["hold"])
+        errors[key], runs[key] = [], []
+        for start in starts:
+            loop = _pam.PidAdmittanceLoop(arm, admittance=(0.0, 0.0, 0.0), kp=[g[0]] * 7, ki=[g[1]] * 7,
+                                          kd=[g[2]] * 7, gravity=False)
+            run = run_loop(arm, loop, SETTLE, f"seed004-theorem1 {key}", initial_deg=list(start), every=20)
+            runs[key].append(run)
+            errors[key].append(np.linalg.norm(handle(arm, np.asarray(run["angle"])) - goal, axis=1))
+    return TheoremStudy(report, gains, holds, errors, runs)
+
+
 #: Scenario name -> function, merged into ``pam.scenarios.SCENARIOS``.
 STUDIES: dict[str, Callable[..., Any]] = {
     "seed004-admittance": seed004_admittance,
+    "seed004-theorem1": seed004_theorem1,
 }
