@@ -149,7 +149,8 @@ class AdmittanceStudy:
         return np.asarray(self.runs[key]["contact_wrench"])[:, 0:3]
 
     def rms(self, key: str) -> float:
-        """The contact force's RMS over the run (N, norm)."""
+        """The contact force's RMS over the run (N, norm; after a fault the
+        arm is unpowered, so only a run without one means something)."""
         f = self.force(key)
         return float(np.sqrt(np.mean(np.sum(f * f, axis=1)))) if np.all(np.isfinite(f)) else float("nan")
 
@@ -182,8 +183,9 @@ class AdmittanceStudy:
         return "\n  ".join(lines)
 
     def plot(self, path: str | Path | None = None) -> Any:
-        """Contact force norm (N) and the handle's displacement along the reach (m)
-        per rule; writes a PNG when ``path`` is given. Returns the figure."""
+        """Contact force norm (N) and the handle's displacement along the reach (mm)
+        per rule, a run that latched a fault cut at the fault; writes a PNG when
+        ``path`` is given. Returns the figure."""
         from matplotlib.figure import Figure
 
         fig = Figure(figsize=(9.5, 7.0))
@@ -192,13 +194,20 @@ class AdmittanceStudy:
         u = np.asarray(REACH) / np.linalg.norm(REACH)
         start = self.target[0]
         ax_x.plot(first.time, (self.target - start) @ u * 1e3, "k-", lw=1.8, label="human's target r(t)")
+        top = 1.0
         for key, run in self.runs.items():
             f = np.linalg.norm(self.force(key), axis=1)
-            ax_f.plot(run.time, f, lw=1.0, label=f"{LABELS[key]} (RMS {self.rms(key):.1f} N)")
-            ax_x.plot(run.time, (self.hand[key] - start) @ u * 1e3, lw=1.0, label=LABELS[key])
+            code = np.asarray(run["fault_code"])
+            end = int(np.argmax(code != 0)) if np.any(code != 0) else len(f)
+            if end < len(f):
+                label = f"{LABELS[key]} (unstable: safety gate at {run.time[end]:.2f} s, cut there)"
+            else:
+                label = f"{LABELS[key]} (RMS {self.rms(key):.1f} N)"
+            ax_f.plot(run.time[:end], f[:end], lw=1.0, label=label)
+            ax_x.plot(run.time[:end], (self.hand[key][:end] - start) @ u * 1e3, lw=1.0, label=LABELS[key])
+            top = max(top, float(np.max(f[:end], initial=0.0)))
         ax_f.set_ylabel("contact force |f| (N)")
-        finite = [np.nanmax(np.linalg.norm(self.force(k), axis=1)) for k in self.runs if self.runs[k].fault is None]
-        ax_f.set_ylim(0, 1.1 * max([v for v in finite if np.isfinite(v)] + [1.0]))
+        ax_f.set_ylim(0, 1.1 * top)
         ax_x.set_ylabel("handle along the reach (mm)")
         ax_x.set_xlabel("time (s)")
         for ax in (ax_f, ax_x):
