@@ -44,6 +44,7 @@ from pam._pam import (
     RstController,
     Setpoint,
     PidAdmittance,
+    PidAdmittanceLoop,
     TaskPath,
     TaskSpacePid,
     admittance_tuning,
@@ -70,7 +71,7 @@ from pam._pam import (
 import inspect as _inspect
 import reprlib as _reprlib
 
-from pam import arms, lti, scenarios, seed000, seed002_muscle, seed003, urdf
+from pam import arms, lti, scenarios, seed000, seed002_muscle, seed003, seed004, urdf
 from pam.lti import linearize, loop_gain, solve_diophantine
 from pam.run import Run, StepMetrics, load_run, simulate
 from pam.sweeps import SweepResult, sweep
@@ -114,6 +115,7 @@ __all__ = [
     "StepMetrics",
     "SweepResult",
     "PidAdmittance",
+    "PidAdmittanceLoop",
     "TaskPath",
     "TaskSpacePid",
     "admittance_tuning",
