@@ -170,3 +170,8 @@ def test_seed004_theorem1_gains_converge_and_violating_ones_too(theorem: seed004
     assert "sufficient, not necessary" in s.summary()
     s.plot(tmp_path / "theorem.png")
     assert (tmp_path / "theorem.png").stat().st_size > 10_000
+
+
+def test_the_studies_are_scenarios() -> None:
+    assert pam.scenarios.SCENARIOS["seed004-admittance"] is seed004.seed004_admittance
+    assert pam.scenarios.SCENARIOS["seed004-theorem1"] is seed004.seed004_theorem1

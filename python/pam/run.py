@@ -32,6 +32,7 @@ UNITS: dict[str, str] = {
     "muscle_torque": "N m", "torque_pressure": "N m", "torque_newton": "N m", "torque_estimate": "N m",
     "actuator_torque": "N m", "feedforward_torque": "N m", "disturbance_torque": "N m",
     "motor_torque_command": "N m",
+    "contact_wrench": "N, N m",
 }
 #: ``Run.save``'s file format: its name and version in the file's metadata.
 RUN_FORMAT = ("pam-run", 1)
