@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from pam import _pam, arms, faults, seed000, seed001, seed002, seed002_muscle, seed003, seed004
+from pam import _pam, arms, faults, seed000, seed000_wall, seed001, seed002, seed002_muscle, seed003, seed004
 from pam.run import Run, simulate
 
 #: Seed 000 Fig. 8 set-up: mid-range 10 deg step at 20 deg/s, 3 kg tip.
@@ -88,6 +88,7 @@ SCENARIOS: dict[str, Callable[..., Any]] = {
     **arms.STUDIES,
     **seed003.STUDIES,
     **seed004.STUDIES,
+    **seed000_wall.STUDIES,
     **seed002_muscle.STUDIES,
     **seed002.STUDIES,
     **faults.STUDIES,
