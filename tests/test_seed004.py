@@ -132,6 +132,9 @@ def test_seed004_admittance_lowers_the_contact_force(admittance: seed004.Admitta
     assert s.runs["seed004"].fault is None and s.runs["stiff"].fault is None
     # eq. (16) lets the human move the arm: half the stiff arm's force, and the hand follows
     assert s.rms("seed004") < 0.6 * s.rms("stiff")
+    # our crossover rule keeps it near zero: well under eq. (16)'s, a fifth of the stiff arm's
+    assert s.runs["ours"].fault is None
+    assert s.rms("ours") < 0.5 * s.rms("seed004") and s.rms("ours") < 0.2 * s.rms("stiff")
     follow = {k: np.linalg.norm(s.hand[k] - s.target, axis=1).max() for k in ("seed004", "stiff")}
     assert follow["seed004"] < 0.6 * follow["stiff"]
     # the stiff arm hardly moves: its force is the human's spring, K_m |r - x|

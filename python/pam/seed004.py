@@ -68,8 +68,16 @@ LABELS: Final = {
     "reference16": "refs. [16]/[6]",
     "ziegler_nichols": "Ziegler-Nichols",
     "cohen_coon": "Cohen-Coon",
+    "ours": "ours (crossover 6 rad/s)",
     "stiff": "no admittance (stiff)",
 }
+#: Our admittance, for contrast with the printed rules (none of which the
+#: paper applies to numbers): the human's stiffness times the proportional
+#: admittance is the crossover of the human-admittance loop, ``K_m B_a =
+#: OURS_CROSSOVER`` (rad/s), well below the task PID's bandwidth and above
+#: a reach's; an integral time of ``OURS_TI`` s; no derivative.
+OURS_CROSSOVER: Final = 6.0
+OURS_TI: Final = 1.0
 
 
 def handle(arm: _pam.Arm, q: FloatArray) -> FloatArray:
@@ -102,7 +110,11 @@ def human_target(path: list[tuple[float, tuple[float, float, float]]], time: Flo
 
 
 def admittance_gains(rule: str) -> tuple[float, float, float]:
-    """``(B_a, D_a, M_a)`` of eq. (15) from a tuning rule on the human model (as printed)."""
+    """``(B_a, D_a, M_a)`` of eq. (15) from a tuning rule on the human model
+    (as printed), or ``"ours"`` (``OURS_CROSSOVER``)."""
+    if rule == "ours":
+        b = OURS_CROSSOVER / HUMAN["gain"]
+        return (b, b / OURS_TI, 0.0)
     if rule in ("seed004", "reference16"):
         g = _pam.admittance_tuning(rule, gain=HUMAN["gain"], time_constant=HUMAN["time_constant"],
                                    damping_ratio=HUMAN["damping_ratio"])
@@ -179,6 +191,11 @@ class AdmittanceStudy:
             "differ by orders of magnitude, so the comparison ranks the printed formulas in SI, not the rules as "
             "their authors meant them (the paper states no units)"
         )
+        lines.append(
+            f"eq. (16) as printed halves the stiff arm's contact force but does not keep it near zero "
+            f"({self.rms('seed004'):.1f} N RMS); our admittance (B_a = {OURS_CROSSOVER:g} rad/s / K_m, T_i "
+            f"{OURS_TI:g} s) keeps it to {self.rms('ours'):.1f} N: the loop can, the printed rules do not"
+        )
         lines.append("seed 004 prints no experiment: no number to compare")
         return "\n  ".join(lines)
 
@@ -188,7 +205,7 @@ class AdmittanceStudy:
         ``path`` is given. Returns the figure."""
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(9.5, 7.0))
+        fig = Figure(figsize=(12.5, 7.0))
         ax_f, ax_x = fig.subplots(2, 1, sharex=True)
         first = next(iter(self.runs.values()))
         u = np.asarray(REACH) / np.linalg.norm(REACH)
@@ -212,7 +229,8 @@ class AdmittanceStudy:
         ax_x.set_xlabel("time (s)")
         for ax in (ax_f, ax_x):
             ax.grid(True, alpha=0.3)
-            ax.legend(fontsize=7, loc="upper right")
+            # beside the axes: the unstable runs' peaks reach every corner
+            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         fig.suptitle("seed004-admittance: simulated human reaching with the EXO-UL7, PID admittance per tuning rule",
                      fontsize=10)
         fig.tight_layout()
@@ -235,7 +253,7 @@ def seed004_admittance(**_: object) -> AdmittanceStudy:
     path = reach_path(start)
     human = [{"site": 0, "kind": "human", "path": path, **HUMAN}]
     runs, hands, gains = {}, {}, {}
-    for key in (*RULES, "stiff"):
+    for key in (*RULES, "ours", "stiff"):
         g = admittance_gains(key) if key != "stiff" else (0.0, 0.0, 0.0)
         if key != "stiff":
             gains[key] = g
