@@ -198,7 +198,7 @@ pub unsafe extern "C" fn pam_arm7_plant_equilibrium(
         .zip(dp.iter().zip(x.column_iter()))
     {
         *out = match j.actuator {
-            JointActuator::Muscle(_) => d,
+            JointActuator::Muscle(_) | JointActuator::Cylinder(_) => d,
             JointActuator::Motor(_) => col.get(2).copied().unwrap_or(0.0),
             JointActuator::Passive => 0.0,
         };

@@ -2,7 +2,7 @@
 
 use crate::control::cascade::PyCascadeLoop;
 use crate::control::interaction;
-use crate::control::joint::{AnyJointConfig, PyJointLoop};
+use crate::control::joint::{AnyJointConfig, PyAdmittanceLoop, PyJointLoop};
 use crate::convert::{entries_at, numbers_at, whole, MAX_TICKS};
 use crate::faults::{Event, FaultyArm, FaultyRig, FaultySensors, PyFault, Schedule};
 use crate::objects::{kwargs, object_pymethods, Built};
@@ -12,10 +12,12 @@ use crate::{bad, fault_name, KernelError, PA_PER_BAR};
 use nalgebra::SVector;
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pam_core::control::cascade::CascadePositionLoop;
-use pam_core::control::joint::{JointSpaceConfig, JointSpaceLoop};
+use pam_core::control::joint::{AdmittanceLoop, JointSpaceConfig, JointSpaceLoop};
 use pam_core::dynamics::MAX_JOINTS;
 use pam_core::pipeline::Loop;
-use pam_core::pipeline::{Actuation, ArmCommand, ArmMeasurements, Drives, Measurements, Wrench};
+use pam_core::pipeline::{
+    Actuation, ArmCommand, ArmMeasurements, Drives, Measurements, MusclePair, Wrench,
+};
 use pam_core::plant::arm::{Arm, JointActuator};
 use pam_core::plant::rig::RigState;
 use pam_core::real::Finite;
@@ -28,7 +30,7 @@ use pam_core::sim::setpoint::Setpoint;
 use pam_core::sim::setpoint::{JointTarget, JointTrajectory, SampledTrajectory};
 use pam_core::sim::simulator::{max_plant_dt, SUGGESTED_TOLERANCE};
 use pam_core::sim::{
-    Recorded, Signal, Simulated, Simulator, Trace, DEFAULT_PLANT_DT, MAX_SUBSTEPS,
+    Recorded, Row, Signal, Simulated, Simulator, Trace, DEFAULT_PLANT_DT, MAX_SUBSTEPS,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -174,8 +176,115 @@ impl<const N: usize> ArmLoop<N> for JointSpaceLoop<f64, N> {
     }
 }
 
+/// Seed 001 Fig. 10's loop tracks the planned hand position.
+impl ArmLoop<2> for AdmittanceLoop<f64> {
+    fn preset_at(
+        &mut self,
+        setpoint: &nalgebra::Vector3<f64>,
+        meas: &ArmMeasurements<f64, 2>,
+        hold: &SVector<f64, 2>,
+    ) -> Result<(), pam_core::Error> {
+        self.preset(setpoint, meas, hold)
+    }
+    fn still(&self, meas: &ArmMeasurements<f64, 2>) -> nalgebra::Vector3<f64> {
+        self.stages().first().kinematics().forward(&meas.angles())
+    }
+}
+
+/// A planned hand path sampled at the loop's ticks (base frame, m), held
+/// at its last point.
+struct PlannedPath {
+    points: Vec<nalgebra::Vector3<f64>>,
+    ts: f64,
+    tick: usize,
+}
+
+impl Reference<f64> for PlannedPath {
+    type Value = nalgebra::Vector3<f64>;
+    const SIGNALS: &'static [Signal] = &[Signal::vector("planned_position", 3)];
+    fn ts(&self) -> f64 {
+        self.ts
+    }
+    fn next_value(&mut self) -> nalgebra::Vector3<f64> {
+        let last = self.points.len().saturating_sub(1);
+        let p = self
+            .points
+            .get(self.tick.min(last))
+            .copied()
+            .unwrap_or_else(nalgebra::Vector3::zeros);
+        self.tick = self.tick.saturating_add(1);
+        p
+    }
+    fn record(value: &nalgebra::Vector3<f64>, row: &mut Row<'_, f64>) {
+        row.extend(value.iter().copied());
+    }
+}
+
+/// Runs an `AdmittanceLoop` on a two-joint arm along the planned hand path
+/// `trajectory` (`(ticks, 3)`, m), from rest at its first point's inverse
+/// kinematics inside the joints' travel.
+fn run_admittance<'py>(
+    py: Python<'py>,
+    arm: &Arm<f64, 2>,
+    control: &PyAdmittanceLoop,
+    trajectory: &Bound<'py, PyAny>,
+    run: &ArmRun<'py>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let shape = || {
+        bad(
+            "trajectory",
+            "must be a (ticks, 3) array of planned hand positions (m) under an AdmittanceLoop",
+        )
+    };
+    let array = trajectory
+        .extract::<PyArrayLikeDyn<'_, f64, AllowTypeChange>>()
+        .map_err(|_| shape())?;
+    let view = array.as_array();
+    if view.ndim() != 2 || view.shape().get(1) != Some(&3) {
+        return Err(shape());
+    }
+    let flat: Vec<f64> = view.iter().copied().collect();
+    if !flat.iter().all(|x| x.is_finite()) {
+        return Err(bad("trajectory", "must be finite (got NaN or infinity)"));
+    }
+    let points: Vec<nalgebra::Vector3<f64>> = flat
+        .chunks_exact(3)
+        .map(nalgebra::Vector3::from_row_slice)
+        .collect();
+    let Some(&first) = points.first() else {
+        return Err(bad("trajectory", "must hold at least one point"));
+    };
+    let loop_ = control.build()?;
+    let kinematics = *loop_.stages().first().kinematics();
+    let inside = |q: &SVector<f64, 2>| {
+        q.iter()
+            .zip(arm.joints())
+            .all(|(&x, j)| x >= j.limits.min && x <= j.limits.max)
+    };
+    let start = [
+        pam_core::task::kinematics::Elbow::Positive,
+        pam_core::task::kinematics::Elbow::Negative,
+    ]
+    .into_iter()
+    .filter_map(|e| kinematics.inverse(&first, e).ok())
+    .find(inside)
+    .ok_or_else(|| {
+        bad(
+            "trajectory",
+            "starts where no elbow branch lies inside the joints' travel",
+        )
+    })?;
+    let mut reference = PlannedPath {
+        points,
+        ts: control.ts(),
+        tick: 0,
+    };
+    run_arm_loop(py, arm, loop_, &mut reference, first, start, run)
+}
+
 /// What each joint of `arm` holds in `state` (see [`ArmLoop::preset_at`]):
-/// a muscle pair's pressure difference (Pa) from `truth`, a motor's torque.
+/// a muscle pair's pressure difference (Pa) from `truth`, a motor's torque,
+/// a cylinder's control voltage (V).
 fn holding<const N: usize>(
     arm: &Arm<f64, N>,
     state: &<Arm<f64, N> as Plant<f64>>::State,
@@ -190,6 +299,10 @@ fn holding<const N: usize>(
     {
         *h = match j.actuator {
             JointActuator::Motor(_) => torque,
+            JointActuator::Cylinder(c) => c.voltage_held(MusclePair {
+                up: m.pressure_up,
+                down: m.pressure_down,
+            }),
             _ => 0.5 * (m.pressure_down - m.pressure_up),
         };
     }
@@ -984,6 +1097,8 @@ pub(crate) struct ArmRun<'py> {
     initial: Option<Vec<f64>>,
     mean_pressure: f64,
     sensors: (u32, f64, f64, u64),
+    /// White noise on the angle readings (rad).
+    angle_noise: f64,
     /// `(time s, site, wrench)`: the wrench at the site from that time on.
     wrenches: Vec<(f64, usize, Wrench<f64>)>,
     /// Scheduled sensor faults, and the times (s) the loop is reset.
@@ -1115,13 +1230,17 @@ where
         .map(|j| matches!(j.actuator, JointActuator::Muscle(_)));
     let sites = arm.sites().map(|s| s.is_some());
     let sensors = ArmSensors::new(
-        ArmSensorConfig::encoders(bits, pressure_noise * PA_PER_BAR, wrench_noise, seed),
+        ArmSensorConfig {
+            angle_noise: run.angle_noise,
+            ..ArmSensorConfig::encoders(bits, pressure_noise * PA_PER_BAR, wrench_noise, seed)
+        },
         muscles,
         sites,
     )
     .map_err(|e| {
         KernelError(e.renamed(match e.parameter() {
             "pressure_noise" => "pressure_noise_bar",
+            "angle_noise" => "angle_noise_rad",
             other => other,
         }))
     })?;
@@ -1168,12 +1287,16 @@ where
 }
 
 /// Closed-loop simulation of an arm (`pam.Arm`) under a `pam.JointLoop`
-/// along a `pam.JointTrajectory`, from rest at equilibrium at the
-/// trajectory's start (or `initial_deg`). The loop starts bumplessly
+/// along a `pam.JointTrajectory`, or under a `pam.AdmittanceLoop` along a
+/// planned hand path (`(ticks, 3)` positions, m, base frame, one per tick,
+/// the last held; recorded as `planned_position`), from rest at
+/// equilibrium at the trajectory's start (or `initial_deg`). The loop starts bumplessly
 /// (preset to the equilibrium) unless `cold_start`, which starts its
 /// integrators at zero as a controller switched on with the arm held by
 /// the pressures already in its muscles. Sensors: `encoder_bits`-bit
-/// encoders (seed 003: 17), pressure and force/torque noise. Keeps every
+/// encoders (seed 003: 17), white noise on the angles (`angle_noise_rad`,
+/// before the encoder; seed 001's potentiometers: 0.002), pressure and
+/// force/torque noise. Keeps every
 /// `every`-th tick. `wrenches`: `(time s, site, (fx, fy, fz, mx, my, mz))`
 /// events, each applying that wrench (N, N m, base frame; by the
 /// environment on the arm) at a force site from the first tick at or after
@@ -1183,15 +1306,15 @@ where
 /// `fault`.
 #[pyfunction]
 #[pyo3(signature = (arm, r#loop, trajectory, *, duration, plant_dt = 1e-4, every = 1, cold_start = false,
-    initial_deg = None, mean_pressure_bar = 3.0, encoder_bits = 17, pressure_noise_bar = 0.002,
-    wrench_noise = 0.1, seed = 1, wrenches = Vec::new(), faults = Vec::new(), reset_at = Vec::new(),
+    initial_deg = None, mean_pressure_bar = 3.0, encoder_bits = 17, angle_noise_rad = 0.0,
+    pressure_noise_bar = 0.002, wrench_noise = 0.1, seed = 1, wrenches = Vec::new(), faults = Vec::new(), reset_at = Vec::new(),
     progress = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_arm<'py>(
     py: Python<'py>,
     arm: PyRef<'py, PyArm>,
-    r#loop: PyRef<'py, PyJointLoop>,
-    trajectory: PyRef<'py, PyJointTrajectory>,
+    r#loop: &Bound<'py, PyAny>,
+    trajectory: &Bound<'py, PyAny>,
     duration: f64,
     plant_dt: f64,
     every: i128,
@@ -1199,6 +1322,7 @@ fn simulate_arm<'py>(
     initial_deg: Option<Vec<f64>>,
     mean_pressure_bar: f64,
     encoder_bits: i128,
+    angle_noise_rad: f64,
     pressure_noise_bar: f64,
     wrench_noise: f64,
     seed: i128,
@@ -1230,9 +1354,6 @@ fn simulate_arm<'py>(
         }
         events.push((time, site, Wrench::from(w)));
     }
-    if (trajectory.ts - r#loop.ts()).abs() > 1e-9 * r#loop.ts() {
-        return Err(bad("trajectory", "must have the loop's sample time"));
-    }
     let run = ArmRun {
         duration,
         plant_dt,
@@ -1241,12 +1362,24 @@ fn simulate_arm<'py>(
         initial: initial_deg,
         mean_pressure: mean_pressure_bar,
         sensors: (encoder_bits, pressure_noise_bar, wrench_noise, seed),
+        angle_noise: angle_noise_rad,
         wrenches: events,
         faults,
         reset_at,
         progress,
     };
     let mismatch = || bad("loop", "was built for an arm with another number of joints");
+    if let Ok(l) = r#loop.cast::<PyAdmittanceLoop>() {
+        let AnyArm::A2(a) = &arm.inner else {
+            return Err(mismatch());
+        };
+        return run_admittance(py, a, &l.borrow(), trajectory, &run);
+    }
+    let r#loop: PyRef<'py, PyJointLoop> = r#loop.extract()?;
+    let trajectory: PyRef<'py, PyJointTrajectory> = trajectory.extract()?;
+    if (trajectory.ts - r#loop.ts()).abs() > 1e-9 * r#loop.ts() {
+        return Err(bad("trajectory", "must have the loop's sample time"));
+    }
     match (&arm.inner, &r#loop.config) {
         (AnyArm::A1(a), AnyJointConfig::J1(c)) => run_arm(py, a, c, &trajectory, &run),
         (AnyArm::A2(a), AnyJointConfig::J2(c)) => run_arm(py, a, c, &trajectory, &run),

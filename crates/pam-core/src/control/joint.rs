@@ -8,7 +8,21 @@
 //! goes through seed 000's co-contraction (eq. 7, `P_up = P0 - dP`,
 //! `P_down = P0 + dP`) and its two PI pressure loops to the valves: the seed
 //! 000 cascade, per joint. On a motor joint the output is a torque command
-//! (N m).
+//! (N m). On a pneumatic cylinder joint (seed 001, Richardson et al.,
+//! *Impedance control for a pneumatic robot-based around pole-placement
+//! joint space controllers*, Fig. 5) the law reads radians and its output
+//! `U_des` (V) goes through the linearising element `u = U_des / sin(C3)`
+//! to the two pressure regulators (`V_e +/- u`, [`CylinderJoint::command`]).
+//!
+//! # Added command: force feed-forward
+//!
+//! Seed 001 Fig. 10's "joint space open-loop force controllers": with a
+//! [`ForceFeedForward`] the wrench measured at one force site is resolved
+//! to the joints and `u_ff,j = -k_j (J^T w)_j` is added to each law's
+//! output, in the law's unit (V of `U_des` on a cylinder joint, so that
+//! `k_j = 1 / (K_F r)` gives the torque `-(J^T w)_j` through the
+//! linearising element, [`CylinderDrive::output_per_torque`]; bar on a
+//! muscle joint; N m on a motor joint).
 //!
 //! # Feed-forward
 //!
@@ -44,6 +58,8 @@
 //! state-variable filter of the encoder.
 //!
 //! [`MuscleJoint::pressure_difference_for`]: crate::plant::actuator::MuscleJoint::pressure_difference_for
+//! [`CylinderJoint::command`]: crate::plant::cylinder::CylinderJoint::command
+//! [`CylinderDrive::output_per_torque`]: crate::plant::cylinder::CylinderDrive::output_per_torque
 
 use crate::control::cascade::{CascadeConfig, PressureTail};
 use crate::control::pid::{AntiWindup, Pid, PidConfig};
@@ -54,13 +70,17 @@ use crate::error::{positive, Error};
 use crate::estimate::estimator::{Differentiator, DifferentiatorConfig};
 use crate::estimate::observer::{DisturbanceObserver, ObserverConfig};
 use crate::pipeline::{
-    ArmCommand, ArmMeasurements, ArmReport, ControlLoop, Measurements, MusclePair, Readings, Stage,
+    Actuation, ArmCommand, ArmMeasurements, ArmReport, Chain, ControlLoop, Measurements,
+    MusclePair, Readings, Stage,
 };
 use crate::plant::arm::{Arm, ArmMuscle, JointActuator};
+use crate::plant::cylinder::CylinderJoint;
 use crate::plant::muscle::Dmsp20;
 use crate::plant::rig::PulleyGeometry;
 use crate::real::{Finite, Real, DEG_PER_RAD, PA_PER_BAR};
 use crate::sim::setpoint::JointTarget;
+use crate::task::feedforward::ForceFeedForward;
+use crate::task::stage::AdmittanceStage;
 use nalgebra::{SVector, Vector3};
 
 /// Cut-off of the joint-velocity filters by default (Hz): well above the
@@ -164,6 +184,15 @@ pub enum JointLoopConfig<T> {
         /// Position law, deg in, N m out.
         law: LawConfig<T>,
     },
+    /// A pneumatic cylinder joint: its law, rad in, `U_des` (V) out,
+    /// through Fig. 5's linearising element to the regulators of `model`.
+    Cylinder {
+        /// Position law, rad in, V out.
+        law: LawConfig<T>,
+        /// The controller's model of the cylinder (geometry, `K_F`, `u_max`,
+        /// regulators' null).
+        model: CylinderJoint<T>,
+    },
     /// A joint without an actuator: nothing to command.
     Passive,
 }
@@ -184,6 +213,10 @@ enum JointController<T> {
     Motor {
         law: PositionLaw<T>,
     },
+    Cylinder {
+        law: PositionLaw<T>,
+        model: CylinderJoint<T>,
+    },
     Passive,
 }
 
@@ -198,6 +231,7 @@ pub struct JointSpaceStage<T, const N: usize> {
     observer: Option<DisturbanceObserver<T, N>>,
     observer_feedback: [bool; N],
     tool: Option<ToolPoint<T>>,
+    force_feedforward: Option<(ForceFeedForward<T, N>, usize)>,
     /// The motor commands of the last tick: the motors' nominal torques.
     last_motor: SVector<T, N>,
     report: ArmReport<T, N>,
@@ -246,6 +280,9 @@ pub struct JointSpaceConfig<T, const N: usize> {
     /// The joint-velocity filter of the flatness pressure controllers (a
     /// state-variable filter of each encoder; its sample time is `ts`).
     pub velocity_filter: DifferentiatorConfig<T>,
+    /// Seed 001's force feed-forward on the wrench of force site `.1`, its
+    /// commands added to the laws' outputs (module docs); `None` without.
+    pub force_feedforward: Option<(ForceFeedForward<T, N>, usize)>,
 }
 
 impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
@@ -306,6 +343,16 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
         self
     }
 
+    /// The same configuration with the force feed-forward `feedforward`
+    /// on the wrench of force site `site` (or none).
+    pub fn with_force_feedforward(
+        mut self,
+        feedforward: Option<(ForceFeedForward<T, N>, usize)>,
+    ) -> Self {
+        self.force_feedforward = feedforward;
+        self
+    }
+
     /// The same configuration reading the observer's estimate as a force
     /// at `tool`.
     pub fn with_tool(mut self, tool: Option<ToolPoint<T>>) -> Self {
@@ -314,10 +361,19 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
     }
 
     /// Validates and builds the loop. Its safe command holds every muscle
-    /// joint's valves at their null (closed: the muscles keep their air)
+    /// joint's valves at their null (closed: the muscles keep their air),
+    /// every cylinder's regulators at the equilibrium pressure (no force),
     /// and puts every motor at zero torque (a drive's safe torque off; a
-    /// real arm engages its brakes there).
+    /// real arm engages its brakes there). `OutOfRange("force_site")` for a
+    /// feed-forward on a site the readings do not have.
     pub fn build(&self) -> Result<JointSpaceLoop<T, N>, Error> {
+        let (stage, safe) = self.build_stage()?;
+        ControlLoop::new(stage, self.ts, safe)
+    }
+
+    /// The stage [`build`](Self::build) puts behind the gate, and its safe
+    /// command: for a loop with other stages in front of it.
+    pub fn build_stage(&self) -> Result<(JointSpaceStage<T, N>, ArmCommand<T, N>), Error> {
         let mut safe = ArmCommand::uniform(T::zero());
         let mut joints = [JointController::Motor {
             law: PositionLaw::Pid(Pid::new(
@@ -374,6 +430,14 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
                     check(law.ts())?;
                     JointController::Motor { law: law.build() }
                 }
+                JointLoopConfig::Cylinder { law, model } => {
+                    check(law.ts())?;
+                    *hold = model.command(T::zero());
+                    JointController::Cylinder {
+                        law: law.build(),
+                        model: *model,
+                    }
+                }
                 JointLoopConfig::Passive => JointController::Passive,
             };
         }
@@ -394,6 +458,11 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
         for d in self.friction.iter() {
             crate::error::non_negative("friction", *d)?;
         }
+        if let Some((_, site)) = self.force_feedforward {
+            if site >= crate::pipeline::MAX_FORCE_SENSORS {
+                return Err(Error::OutOfRange("force_site"));
+            }
+        }
         let stage = JointSpaceStage {
             joints,
             model: self.model,
@@ -402,10 +471,53 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
             observer,
             observer_feedback: self.observer_feedback,
             tool: self.tool,
+            force_feedforward: self.force_feedforward,
             last_motor: SVector::zeros(),
             report: <ArmMeasurements<T, N> as Readings<T>>::no_report(),
         };
-        ControlLoop::new(stage, self.ts, safe)
+        Ok((stage, safe))
+    }
+}
+
+/// Seed 001 Fig. 10 behind the gate: the impedance filters and inverse
+/// kinematics ([`AdmittanceStage`]) in front of the joint controllers; the
+/// set-point is the planned tool position `x_p` (base frame, m).
+pub type AdmittanceLoop<T> =
+    ControlLoop<T, Chain<AdmittanceStage<T>, JointSpaceStage<T, 2>>, ArmMeasurements<T, 2>>;
+
+impl<T: Real> JointSpaceConfig<T, 2> {
+    /// This configuration's joint controllers behind `front` (its sample
+    /// time must be `ts`: `Inconsistent("joint_ts")`).
+    pub fn build_admittance(&self, front: AdmittanceStage<T>) -> Result<AdmittanceLoop<T>, Error> {
+        if (front.ts() - self.ts).abs() > T::lit(1e-6) * self.ts {
+            return Err(Error::Inconsistent("joint_ts"));
+        }
+        let (stage, safe) = self.build_stage()?;
+        ControlLoop::new(Chain::new(front, stage), self.ts, safe)
+    }
+}
+
+impl<T: Real> AdmittanceLoop<T> {
+    /// Bumpless start at the planned position `planned` (m): the joint
+    /// controllers preset (see [`JointSpaceStage::preset`]) at its inverse
+    /// kinematics nearest the measured angles, standing still.
+    pub fn preset(
+        &mut self,
+        planned: &Vector3<T>,
+        meas: &ArmMeasurements<T, 2>,
+        hold: &SVector<T, 2>,
+    ) -> Result<(), Error> {
+        let q = self
+            .stages()
+            .first()
+            .kinematics()
+            .inverse_nearest(planned, &meas.angles())?;
+        let target = JointTarget {
+            position: q,
+            velocity: SVector::zeros(),
+            acceleration: SVector::zeros(),
+        };
+        self.stages_mut().second_mut().preset(&target, meas, hold)
     }
 }
 
@@ -431,7 +543,8 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
     /// on a motor joint, whose PID (deg -> N m) is limited to the drive's
     /// torque. The pressure PIs, `P0` and the rating are the reference's;
     /// the controller's chain model is the arm's; no feed-forward. A passive
-    /// joint gets no controller.
+    /// joint gets no controller. A cylinder joint has no seed 000 analogue:
+    /// `Inconsistent("joints")` (give its law explicitly).
     pub fn scaled(
         arm: &Arm<T, N>,
         pose: &SVector<T, N>,
@@ -484,6 +597,7 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
                         ),
                     }
                 }
+                JointActuator::Cylinder(_) => return Err(Error::Inconsistent("joints")),
                 JointActuator::Passive => JointLoopConfig::Passive,
             };
         }
@@ -512,6 +626,7 @@ impl<T: Real, const N: usize> JointSpaceConfig<T, N> {
             observer: None,
             observer_feedback: [true; N],
             tool: None,
+            force_feedforward: None,
             velocity_filter: DifferentiatorConfig {
                 ts,
                 cutoff_hz: T::lit(VELOCITY_FILTER_HZ),
@@ -573,7 +688,7 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
 
     /// The part of joint `joint`'s law output that gives torque `torque`
     /// (N m): `dP` (bar) on a muscle joint at the measured angle, N m on a
-    /// motor joint.
+    /// motor joint, `U_des` (V) on a cylinder joint.
     fn feedforward_output(
         &self,
         joint: &JointController<T>,
@@ -586,8 +701,22 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
                 model.pressure_difference_for(meas.angle, torque, p0) / T::lit(PA_PER_BAR)
             }
             JointController::Motor { .. } => torque,
+            JointController::Cylinder { model, .. } => {
+                torque * model.config().drive.output_per_torque()
+            }
             JointController::Passive => T::zero(),
         }
+    }
+
+    /// The force feed-forward's commands for the readings `meas` (module
+    /// docs), NaN where the wrench cannot be resolved; `None` without.
+    fn force_commands(&self, meas: &ArmMeasurements<T, N>) -> Option<SVector<T, N>> {
+        let (ff, site) = self.force_feedforward.as_ref()?;
+        let nan = SVector::from_element(T::lit(f64::NAN));
+        Some(match meas.wrenches.get(*site) {
+            Some(w) => ff.commands(&self.model, &meas.angles(), w).unwrap_or(nan),
+            None => nan,
+        })
     }
 
     /// The joints' nominal torques (N m) in `meas`: a muscle pair's affine
@@ -608,6 +737,9 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
                     a * m.pressure_down - b * m.pressure_up + c
                 }
                 JointController::Motor { .. } => motor,
+                JointController::Cylinder { model, .. } => {
+                    model.torque(m.angle, m.pressure_up, m.pressure_down)
+                }
                 JointController::Passive => T::zero(),
             };
         }
@@ -615,9 +747,10 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
     }
 
     /// Bumpless start: presets every joint's law so that, with the
-    /// feed-forward for `reference`, its first output for zero error is
-    /// `hold` (per joint: `dP` in Pa on a muscle joint, e.g. the arm's
-    /// equilibrium pressure differences, N m on a motor joint).
+    /// feed-forward for `reference` and the force feed-forward on `meas`,
+    /// its first output for zero error is `hold` (per joint: `dP` in Pa on
+    /// a muscle joint, e.g. the arm's equilibrium pressure differences, N m
+    /// on a motor joint, the control voltage `u` in V on a cylinder joint).
     pub fn preset(
         &mut self,
         reference: &JointTarget<T, N>,
@@ -644,6 +777,7 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
             _ => SVector::zeros(),
         };
         let added = self.added_torque(&self.feedforward_torque(reference), &disturbance);
+        let forces = self.force_commands(meas);
         let mut outputs = [T::zero(); N];
         for (((k, out), j), (m, &h)) in outputs
             .iter_mut()
@@ -654,17 +788,25 @@ impl<T: Real, const N: usize> JointSpaceStage<T, N> {
             let ff = match added.as_ref().and_then(|a| a.get(k)) {
                 Some(&t) => self.feedforward_output(j, t, m),
                 None => T::zero(),
-            };
+            } + forces
+                .as_ref()
+                .and_then(|f| f.get(k).copied())
+                .unwrap_or_else(T::zero);
             *out = match j {
                 JointController::Muscle { .. } => h / T::lit(PA_PER_BAR) - ff,
                 JointController::Motor { .. } => h - ff,
+                JointController::Cylinder { model, .. } => {
+                    h / model.config().drive.linearising_gain(m.angle) - ff
+                }
                 JointController::Passive => T::zero(),
             };
         }
         for (j, out) in self.joints.iter_mut().zip(outputs) {
             match j {
                 JointController::Muscle { law, .. } => law.preset(out)?,
-                JointController::Motor { law } => law.preset(out)?,
+                JointController::Motor { law } | JointController::Cylinder { law, .. } => {
+                    law.preset(out)?
+                }
                 JointController::Passive => {}
             }
         }
@@ -705,6 +847,11 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
                 *f = self.feedforward_output(j, t, m);
             }
         }
+        if let Some(forces) = self.force_commands(meas) {
+            for (f, &c) in ff.iter_mut().zip(forces.iter()) {
+                *f += c;
+            }
+        }
         let mut out = ArmCommand::<T, N>::uniform(nan);
         for ((((j, act), motor), (&r, m)), f) in self
             .joints
@@ -714,6 +861,7 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
             .zip(reference.position.iter().zip(&meas.joints))
             .zip(ff)
         {
+            let q_ref = r;
             let (r, y) = (r * deg, m.angle * deg);
             let finite = r.is_finite() && y.is_finite();
             match j {
@@ -736,6 +884,22 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
                 JointController::Motor { law } => {
                     *motor = if finite { law.update(r, y) + f } else { nan };
                     act.valve = MusclePair::both(T::zero());
+                }
+                JointController::Cylinder { law, model } => {
+                    // radians: the law was identified and designed in them
+                    let u_des = if finite {
+                        law.update(q_ref, m.angle) + f
+                    } else {
+                        nan
+                    };
+                    *act = if u_des.is_finite() {
+                        model.command(model.config().drive.compensate(m.angle, u_des))
+                    } else {
+                        Actuation {
+                            valve: MusclePair::both(nan),
+                            pressure_ref: MusclePair::both(nan),
+                        }
+                    };
                 }
                 JointController::Passive => {
                     act.valve = MusclePair::both(T::zero());
@@ -784,7 +948,9 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for JointSpaceStag
                         velocity.reset();
                     }
                 }
-                JointController::Motor { law } => law.reset(),
+                JointController::Motor { law } | JointController::Cylinder { law, .. } => {
+                    law.reset()
+                }
                 JointController::Passive => {}
             }
         }
@@ -880,6 +1046,51 @@ mod tests {
             joints,
             wrenches: [Wrench::zeros(); MAX_FORCE_SENSORS],
         }
+    }
+
+    /// Seed 001 Fig. 10: the open-loop force controllers' added command
+    /// makes the cylinders push back the measured hand force, `-J^T w`,
+    /// through the linearising element; without it the laws alone act.
+    #[test]
+    fn the_force_feedforward_balances_the_hand_force_through_the_cylinders() {
+        use crate::presets::seed001::{seed001_arm, seed001_control, seed001_hand};
+        let arm = seed001_arm::<f64>().unwrap();
+        let zero = LawConfig::Pid(
+            PidConfig::builder(0.01)
+                .gains(0.0, 0.0, 0.0)
+                .build()
+                .unwrap(),
+        );
+        let q = SVector::<f64, 2>::new(0.15, -1.1);
+        let mut meas = readings([q.x, q.y], [(3e5, 3e5); 2]);
+        meas.wrenches[0] = Wrench::new(8.0, 0.0, 5.0, 0.0, 0.0, 0.0);
+        let tick = |ff: bool| {
+            let mut l = seed001_control(&arm, [zero; 2], ff)
+                .unwrap()
+                .build()
+                .unwrap();
+            let out = l.tick(target(q), &meas);
+            assert_eq!(l.fault(), None);
+            out
+        };
+        let (with, without) = (tick(true), tick(false));
+        let hand = seed001_hand::<f64>();
+        let jac = arm.chain().jacobian(&q, hand.link, &hand.point).unwrap();
+        let need = -(jac.transpose() * meas.wrenches[0]);
+        for (k, j) in arm.joints().iter().enumerate() {
+            let JointActuator::Cylinder(c) = j.actuator else {
+                unreachable!()
+            };
+            let p = with.joints[k].pressure_ref;
+            let t = c.torque(q[k], p.up, p.down);
+            assert!((t - need[k]).abs() < 1e-9, "joint {k}: {t} vs {}", need[k]);
+            assert!(need[k].abs() > 0.5);
+            assert_eq!(without.joints[k].valve, MusclePair::both(5.0));
+        }
+        // a site the readings do not have is refused
+        let mut bad = seed001_control(&arm, [zero; 2], true).unwrap();
+        bad.force_feedforward = bad.force_feedforward.map(|(f, _)| (f, MAX_FORCE_SENSORS));
+        assert_eq!(bad.build().err(), Some(Error::OutOfRange("force_site")));
     }
 
     /// A one-joint chain (its inertia does not matter without feed-forward).

@@ -1,7 +1,8 @@
 //! An arm of `N` joints: a serial chain ([`SerialChain`]) driven by one
 //! actuator per joint, antagonistic muscle pairs and torque-controlled
-//! motors mixed (seed 003's 7-axis arm: joints 1, 2, 4, 6, 7 muscles, 3 and
-//! 5 motors; seed 001's two cylinder joints), with stiff joint limits,
+//! motors and pneumatic cylinders mixed (seed 003's 7-axis arm: joints 1,
+//! 2, 4, 6, 7 muscles, 3 and 5 motors; seed 001's two cylinder joints,
+//! [`CylinderJoint`]), with stiff joint limits,
 //! force/torque sensor sites and an external wrench at each site.
 //!
 //! # Model
@@ -14,7 +15,8 @@
 //! ```
 //!
 //! with `tau_act` each joint's actuator torque ([`MuscleJoint::rates`]:
-//! hysteresis included; [`MotorJoint::joint_torque`]: after gear friction)
+//! hysteresis included; [`MotorJoint::joint_torque`]: after gear friction;
+//! [`CylinderJoint::torque`]: `A (p_1 - p_2) r sin(C3)`)
 //! minus its bearing's viscous friction `d q'`, `tau_limits` the stops
 //! ([`LimitStops`]) and `w_k` the wrench the
 //! environment applies at force-sensor site `k` (a point on a link), `J_k`
@@ -25,7 +27,8 @@
 //! An [`ArmState`] is a 6 x N matrix, one column per joint:
 //! `[q (rad or m), q' (rad/s or m/s), a0, a1, a2, a3]`, the actuator states
 //! `[p_up, p_down (absolute Pa), spool_up, spool_down]` of a muscle joint,
-//! `[tau_m (N m), 0, 0, 0]` of a motor joint. For `N = 1` and a muscle
+//! `[tau_m (N m), 0, 0, 0]` of a motor joint, `[p_1, p_2 (gauge Pa), 0, 0]`
+//! of a cylinder joint. For `N = 1` and a muscle
 //! joint it is the seed 000 rig's state layout.
 
 use crate::dynamics::SerialChain;
@@ -34,6 +37,7 @@ use crate::pipeline::{
     ArmCommand, ArmMeasurements, Measurements, MusclePair, Wrench, MAX_FORCE_SENSORS,
 };
 use crate::plant::actuator::{MotorJoint, MuscleJoint};
+use crate::plant::cylinder::CylinderJoint;
 use crate::plant::muscle::Dmsp20;
 use crate::plant::rig::PulleyGeometry;
 use crate::plant::stops::LimitStops;
@@ -56,6 +60,9 @@ pub enum JointActuator<T> {
     Muscle(ArmMuscle<T>),
     /// A torque-controlled electric motor behind a gear.
     Motor(MotorJoint<T>),
+    /// A double-acting pneumatic cylinder on a linkage, one pressure
+    /// regulator per chamber (seed 001).
+    Cylinder(CylinderJoint<T>),
     /// No actuator: the joint swings freely (a passive chain, a test rig).
     Passive,
 }
@@ -218,6 +225,10 @@ impl<T: Real, const N: usize> Arm<T, N> {
                 JointActuator::Motor(m) => {
                     (m.joint_torque(a0, qd), [m.torque_rate(a0, motor), z, z, z])
                 }
+                JointActuator::Cylinder(c) => {
+                    let (t, [r0, r1]) = c.rates(q, MusclePair { up: a0, down: a1 }, act.valve);
+                    (t, [r0, r1, z, z])
+                }
                 JointActuator::Passive => (z, [z; 4]),
             };
             *tau = t;
@@ -232,13 +243,18 @@ impl<T: Real, const N: usize> Arm<T, N> {
         self.actuators(state, &idle).0
     }
 
-    /// The command that holds every valve at its null and every motor at
+    /// The command that holds every valve at its null (a cylinder's
+    /// chambers at the equilibrium pressure: no force) and every motor at
     /// zero torque.
     pub fn idle_command(&self) -> ArmCommand<T, N> {
         let mut idle = ArmCommand::uniform(T::zero());
         for (a, j) in idle.joints.iter_mut().zip(self.joints.iter()) {
-            if let JointActuator::Muscle(m) = &j.actuator {
-                a.valve = MusclePair::both(m.config().valve.null_voltage);
+            match &j.actuator {
+                JointActuator::Muscle(m) => {
+                    a.valve = MusclePair::both(m.config().valve.null_voltage);
+                }
+                JointActuator::Cylinder(c) => *a = c.command(T::zero()),
+                _ => {}
             }
         }
         idle
@@ -260,20 +276,28 @@ impl<T: Real, const N: usize> Arm<T, N> {
         tau
     }
 
-    /// Noise-free readings of `state`: angles, gauge pressures (zero on a
-    /// motor joint) and the wrench at each sensor site.
+    /// Noise-free readings of `state`: angles, gauge pressures (a
+    /// cylinder's chambers 1 and 2 as up and down; zero on a motor joint)
+    /// and the wrench at each sensor site.
     pub fn true_readings(&self, state: &ArmState<T, N>) -> ArmMeasurements<T, N> {
         let mut joints = [Measurements::zero(); N];
         for ((m, col), j) in joints.iter_mut().zip(state.column_iter()).zip(&self.joints) {
             let [q, _, p_up, p_down, _, _]: [T; 6] = col.into_owned().into();
             m.angle = q;
-            if let JointActuator::Muscle(muscle) = &j.actuator {
-                let g = muscle.gauge(MusclePair {
-                    up: p_up,
-                    down: p_down,
-                });
-                m.pressure_up = g.up;
-                m.pressure_down = g.down;
+            match &j.actuator {
+                JointActuator::Muscle(muscle) => {
+                    let g = muscle.gauge(MusclePair {
+                        up: p_up,
+                        down: p_down,
+                    });
+                    m.pressure_up = g.up;
+                    m.pressure_down = g.down;
+                }
+                JointActuator::Cylinder(_) => {
+                    m.pressure_up = p_up;
+                    m.pressure_down = p_down;
+                }
+                _ => {}
             }
         }
         let mut wrenches = [Wrench::zeros(); MAX_FORCE_SENSORS];
@@ -289,9 +313,11 @@ impl<T: Real, const N: usize> Arm<T, N> {
     /// pressures at `mean_pressure -/+ dP` gauge (seed 000 eq. 7) and `dP`,
     /// and every motor's torque, chosen so that the actuators hold the arm
     /// against gravity and the applied wrenches (`g(q) - sum J^T w`, the
-    /// static torques inside the limits). Also returns the per-joint `dP`
-    /// (Pa; zero on a motor joint). `OutOfRange("initial_angle")` where a
-    /// muscle pair cannot hold its joint, `OutOfRange("initial_angle")` too
+    /// static torques inside the limits), every cylinder's chambers at the
+    /// set-points of the voltage that holds it. Also returns the per-joint
+    /// `dP` (Pa; zero on a motor joint), on a cylinder joint its control
+    /// voltage (V). `OutOfRange("initial_angle")` where a
+    /// muscle pair or a cylinder cannot hold its joint, `OutOfRange("initial_angle")` too
     /// when `q` lies outside a joint's limits.
     pub fn equilibrium(
         &self,
@@ -332,6 +358,11 @@ impl<T: Real, const N: usize> Arm<T, N> {
                         return Err(Error::OutOfRange("initial_angle"));
                     }
                     [qi, z, need, z, z, z]
+                }
+                JointActuator::Cylinder(c) => {
+                    let (u, p) = c.holding(qi, need, "initial_angle")?;
+                    *d = u;
+                    [qi, z, p.up, p.down, z, z]
                 }
                 JointActuator::Passive => [qi, z, z, z, z, z],
             };
@@ -385,7 +416,8 @@ impl<T: Real, const N: usize> Plant<T> for Arm<T, N> {
 }
 
 /// The arm in the simulator: the trace keeps per joint the true position
-/// and velocity, the gauge pressures (NaN on a motor joint) and the
+/// and velocity, the gauge pressures (a cylinder's chambers 1 and 2; NaN
+/// on a motor joint) and the
 /// actuator's torque (N m, hysteresis and gear friction included). Muscle
 /// hysteresis is unloaded at the first run's start and committed after
 /// every step.
@@ -405,7 +437,12 @@ impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
         row.extend(state.row(0).iter().copied());
         row.extend(state.row(1).iter().copied());
         let nan = T::lit(f64::NAN);
-        let is_muscle = |j: &ArmJoint<T>| matches!(j.actuator, JointActuator::Muscle(_));
+        let is_muscle = |j: &ArmJoint<T>| {
+            matches!(
+                j.actuator,
+                JointActuator::Muscle(_) | JointActuator::Cylinder(_)
+            )
+        };
         for side in 0..2 {
             row.extend(truth.joints.iter().zip(&self.joints).map(|(m, j)| {
                 match (is_muscle(j), side) {
@@ -423,14 +460,15 @@ impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
     fn after_step(&mut self, state: &ArmState<T, N>) {
         self.advance_hysteresis(state);
     }
-    /// The fastest of the muscle valves' spool lags and the motors' torque
-    /// lags.
+    /// The fastest of the muscle valves' spool lags, the motors' torque
+    /// lags and the cylinders' chamber lags.
     fn fastest_time_constant(&self) -> Option<T> {
         self.joints
             .iter()
             .filter_map(|j| match &j.actuator {
                 JointActuator::Muscle(m) => Some(m.config().valve.spool_time_constant),
                 JointActuator::Motor(m) => Some(m.config().time_constant),
+                JointActuator::Cylinder(c) => Some(c.config().time_constant),
                 JointActuator::Passive => None,
             })
             .reduce(|a, b| a.min(b))

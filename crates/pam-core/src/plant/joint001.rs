@@ -51,10 +51,14 @@
 //!   poles and gain as eq. (1), whose single `z^-2` tap the hold splits
 //!   over two samples (about half a sample of extra lag).
 //!
+//! The cylinder's geometry and force law are [`CylinderDrive`]'s, shared
+//! with the arm's cylinder joints ([`crate::plant::cylinder`]).
+//!
 //! Joint state `[theta (rad), omega (rad/s)]`; the continuous plant's input
 //! is the valve voltage `u_act` (V).
 
 use crate::error::{finite, in_range, non_negative, positive, Error};
+use crate::plant::cylinder::CylinderDrive;
 use crate::real::Real;
 use crate::sim::integrate::{rk4_step, Plant};
 use crate::sim::noise::WhiteNoise;
@@ -63,89 +67,12 @@ use nalgebra::SVector;
 /// Joint 3 state: angle (rad), angular velocity (rad/s).
 pub type Joint001State<T> = SVector<T, 2>;
 
-/// The linearising gain never exceeds `1 / MIN_SINE` (a guard against a
-/// line of action through the joint).
-pub const MIN_SINE: f64 = 0.2;
-
-/// Where the cylinder's pins sit (Fig. 3).
-#[derive(Copy, Clone, Debug, PartialEq)]
-pub struct CylinderGeometry<T> {
-    /// Distance from joint 3 to the cylinder's pin on link 2 (m).
-    pub base_distance: T,
-    /// Distance from joint 3 to the rod's pin on link 3 (m).
-    pub rod_distance: T,
-    /// Angle at the joint between the two pins at `theta = 0` (rad); it
-    /// grows with `theta`.
-    pub base_angle: T,
-}
-
-impl<T: Real> CylinderGeometry<T> {
-    /// Checks every field.
-    pub fn validated(self) -> Result<Self, Error> {
-        positive("base_distance", self.base_distance)?;
-        positive("rod_distance", self.rod_distance)?;
-        in_range("base_angle", self.base_angle, T::zero(), T::pi())?;
-        Ok(self)
-    }
-
-    fn beta(&self, angle: T) -> T {
-        self.base_angle + angle
-    }
-
-    /// Pin-to-pin length of the cylinder (m) at joint angle `angle` (rad).
-    pub fn actuator_length(&self, angle: T) -> T {
-        let (d, r) = (self.base_distance, self.rod_distance);
-        (d * d + r * r - T::lit(2.0) * d * r * self.beta(angle).cos())
-            .max(T::zero())
-            .sqrt()
-    }
-
-    /// `sin(C3)`, the sine of the angle between the line of action and
-    /// link 3 (by the law of sines, `d sin(beta) / |AB|`; 0 if the pins
-    /// coincide).
-    pub fn sin_angle_of_action(&self, angle: T) -> T {
-        let len = self.actuator_length(angle);
-        if len > T::zero() {
-            self.base_distance * self.beta(angle).sin() / len
-        } else {
-            T::zero()
-        }
-    }
-
-    /// `C3` (rad, 0..pi).
-    pub fn angle_of_action(&self, angle: T) -> T {
-        // cos(C3) from the triangle: (r^2 + |AB|^2 - d^2) / (2 r |AB|).
-        let (d, r) = (self.base_distance, self.rod_distance);
-        let len = self.actuator_length(angle);
-        if len <= T::zero() {
-            return T::zero();
-        }
-        ((r * r + len * len - d * d) / (T::lit(2.0) * r * len))
-            .clamp(-T::one(), T::one())
-            .acos()
-    }
-
-    /// Moment arm of the cylinder force about joint 3 (m): `r sin(C3)`.
-    pub fn moment_arm(&self, angle: T) -> T {
-        self.rod_distance * self.sin_angle_of_action(angle)
-    }
-
-    /// Fig. 5's linearising element, `1 / sin(C3)`, with `sin(C3)` kept at
-    /// or above [`MIN_SINE`].
-    pub fn linearising_gain(&self, angle: T) -> T {
-        T::one() / self.sin_angle_of_action(angle).max(T::lit(MIN_SINE))
-    }
-}
-
 /// Everything that defines joint 3.
 #[derive(Copy, Clone, Debug, PartialEq)]
 pub struct Joint001Config<T> {
-    /// Cylinder pins.
-    pub geometry: CylinderGeometry<T>,
-    /// Cylinder force per valve volt `K_F` (N/V).
-    pub force_gain: T,
-    /// Valve command saturation (V, symmetric).
-    pub voltage_limit: T,
+    /// The cylinder: pins, `K_F` (N/V) and the valve command's saturation
+    /// (V).
+    pub cylinder: CylinderDrive<T>,
     /// Link inertia about joint 3 (kg m^2).
     pub inertia: T,
     /// Viscous damping (N m s/rad).
@@ -164,12 +91,10 @@ pub struct Joint001Config<T> {
 }
 
 impl<T: Real> Joint001Config<T> {
-    /// Checks every field; `sin(C3)` must stay at or above [`MIN_SINE`]
-    /// between the stops (`OutOfRange("geometry")` otherwise).
+    /// Checks every field; `sin(C3)` must stay at or above
+    /// [`MIN_SINE`](crate::plant::cylinder::MIN_SINE) between the stops
+    /// (`OutOfRange("geometry")` otherwise).
     pub fn validated(self) -> Result<Self, Error> {
-        let g = self.geometry.validated()?;
-        positive("force_gain", self.force_gain)?;
-        positive("voltage_limit", self.voltage_limit)?;
         positive("inertia", self.inertia)?;
         non_negative("damping", self.damping)?;
         finite("residual_gravity", self.residual_gravity)?;
@@ -181,12 +106,7 @@ impl<T: Real> Joint001Config<T> {
         }
         positive("stop_stiffness", self.stop_stiffness)?;
         non_negative("stop_damping", self.stop_damping)?;
-        for i in 0..=64 {
-            let a = self.lower_stop + (self.upper_stop - self.lower_stop) * T::lit(i as f64 / 64.0);
-            if g.sin_angle_of_action(a) < T::lit(MIN_SINE) {
-                return Err(Error::OutOfRange("geometry"));
-            }
-        }
+        self.cylinder.validated(self.lower_stop, self.upper_stop)?;
         Ok(self)
     }
 }
@@ -213,28 +133,24 @@ impl<T: Real> Joint001<T> {
 
     /// Fig. 5's `1 / sin(C3(theta))`.
     pub fn linearising_gain(&self, angle: T) -> T {
-        self.config.geometry.linearising_gain(angle)
+        self.config.cylinder.linearising_gain(angle)
     }
 
     /// The valve voltage for a controller output `u_des` at `angle`:
     /// `u_des / sin(C3)`, saturated. A non-finite `u_des` gives 0.
     pub fn compensate(&self, angle: T, u_des: T) -> T {
-        self.saturate(u_des * self.linearising_gain(angle))
+        self.config.cylinder.compensate(angle, u_des)
     }
 
     /// Clamps a valve voltage to the limit; non-finite gives 0.
     pub fn saturate(&self, volts: T) -> T {
-        if volts.is_finite() {
-            volts.clamp(-self.config.voltage_limit, self.config.voltage_limit)
-        } else {
-            T::zero()
-        }
+        self.config.cylinder.saturate(volts)
     }
 
     /// Torque of the cylinder (N m) at `angle` for valve voltage `u_act`:
     /// `K_F sat(u_act) r sin(C3)`.
     pub fn actuator_torque(&self, angle: T, u_act: T) -> T {
-        self.config.force_gain * self.saturate(u_act) * self.config.geometry.moment_arm(angle)
+        self.config.cylinder.torque(angle, u_act)
     }
 
     /// Residual gravity torque (N m): `-G_r cos(theta)`.
@@ -244,8 +160,9 @@ impl<T: Real> Joint001<T> {
 
     /// Valve voltage that holds the joint still at `angle` (V, unsaturated).
     pub fn holding_voltage(&self, angle: T) -> T {
-        -self.gravity_torque(angle)
-            / (self.config.force_gain * self.config.geometry.moment_arm(angle))
+        self.config
+            .cylinder
+            .voltage_for(angle, -self.gravity_torque(angle))
     }
 
     /// Stop torque (N m).
@@ -413,6 +330,7 @@ mod tests {
     use super::*;
     use crate::estimate::identify::{identify_arx, ArxStructure};
     use crate::plant::arx::ArxNoise;
+    use crate::plant::cylinder::CylinderGeometry;
     use crate::presets::seed001::Seed001Arx;
 
     /// Velocity per volt (rad/s/V) after 25 samples of `hold + delta`,
@@ -457,9 +375,13 @@ mod tests {
         let c = Joint001Config::<f64>::seed001().unwrap();
         let tau = c.inertia / c.damping;
         assert!(((-0.01 / tau).exp() - 0.76).abs() < 1e-12);
-        let kv = c.force_gain * c.geometry.rod_distance / c.damping;
+        let kv = c.cylinder.force_gain * c.cylinder.geometry.rod_distance / c.damping;
         assert!((kv * 0.01 * 0.24 - 0.0845).abs() < 1e-12);
-        assert!((c.force_gain - 483.1).abs() < 0.1, "{}", c.force_gain);
+        assert!(
+            (c.cylinder.force_gain - 483.1).abs() < 0.1,
+            "{}",
+            c.cylinder.force_gain
+        );
         assert!((c.damping - 1.3722).abs() < 1e-3);
     }
 
@@ -616,7 +538,7 @@ mod tests {
     #[test]
     fn bad_configurations_are_named() {
         let mut c = Joint001Config::<f64>::seed001().unwrap();
-        c.geometry.base_angle = 175f64.to_radians();
+        c.cylinder.geometry.base_angle = 175f64.to_radians();
         assert_eq!(Joint001::new(c).err(), Some(Error::OutOfRange("geometry")));
         let mut c = Joint001Config::<f64>::seed001().unwrap();
         c.inertia = -1.0;

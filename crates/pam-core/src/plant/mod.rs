@@ -5,13 +5,15 @@
 //! valve flow and chamber pressure ([`pneumatics`]), rate-independent muscle
 //! hysteresis ([`hysteresis`]) and the 1-DoF antagonistic rig of seed 000
 //! ([`rig`]). The plants of one paper each: the published ARX models
-//! ([`arx`]), seed 001's cylinder-driven joint ([`joint001`]) and seed
+//! ([`arx`]), seed 001's cylinder-driven joint ([`joint001`], its cylinder and the
+//! arm's cylinder joints in [`cylinder`]) and seed
 //! 002's PWM-switched elbow ([`elbow`]).
 
 pub mod actuator;
 pub mod arm;
 pub mod arx;
 pub mod caldwell;
+pub mod cylinder;
 pub mod elbow;
 pub mod hysteresis;
 pub mod joint001;

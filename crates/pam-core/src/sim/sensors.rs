@@ -82,6 +82,9 @@ pub struct ArmSensorConfig<T, const N: usize> {
     /// Encoder resolution per joint (rad per count, or m for a prismatic
     /// joint).
     pub resolution: [T; N],
+    /// Standard deviation of the angle sensors' white noise before the
+    /// quantisation (rad; seed 001's potentiometers), 0 for encoders.
+    pub angle_noise: T,
     /// Standard deviation of the pressure sensors' white noise (Pa).
     pub pressure_noise: T,
     /// Standard deviation of the force/torque sensors' white noise, every
@@ -98,6 +101,7 @@ impl<T: Real, const N: usize> ArmSensorConfig<T, N> {
         let counts = T::lit((1u64 << bits.min(52)) as f64);
         Self {
             resolution: [T::two_pi() / counts; N],
+            angle_noise: T::zero(),
             pressure_noise,
             wrench_noise,
             seed,
@@ -105,7 +109,8 @@ impl<T: Real, const N: usize> ArmSensorConfig<T, N> {
     }
 }
 
-/// An arm's sensor model: each angle quantised to whole counts of its
+/// An arm's sensor model: each angle (plus its white noise, if any)
+/// quantised to whole counts of its
 /// encoder, white noise on the pressures of the muscle joints and on the
 /// wrenches of the sites that carry a sensor (joint by joint, up muscle
 /// first; then site by site, component by component), motor joints'
@@ -115,6 +120,7 @@ pub struct ArmSensors<T, const N: usize> {
     resolution: [T; N],
     muscles: [bool; N],
     sites: [bool; MAX_FORCE_SENSORS],
+    angle_noise: WhiteNoise<T>,
     pressure_noise: WhiteNoise<T>,
     wrench_noise: WhiteNoise<T>,
 }
@@ -134,6 +140,8 @@ impl<T: Real, const N: usize> ArmSensors<T, N> {
             resolution: config.resolution,
             muscles,
             sites,
+            angle_noise: WhiteNoise::new(config.angle_noise, config.seed.wrapping_add(2))
+                .map_err(|e| e.renamed("angle_noise"))?,
             pressure_noise: WhiteNoise::new(config.pressure_noise, config.seed)
                 .map_err(|e| e.renamed("pressure_noise"))?,
             wrench_noise: WhiteNoise::new(config.wrench_noise, config.seed.wrapping_add(1))
@@ -151,7 +159,9 @@ impl<T: Real, const N: usize> SensorModel<ArmMeasurements<T, N>> for ArmSensors<
             .zip(&self.resolution)
             .zip(&self.muscles)
         {
-            m.angle = (m.angle / res).round() * res;
+            // without angle noise nothing is drawn: the encoders' runs stay
+            // bit for bit
+            m.angle = ((m.angle + self.angle_noise.sample()) / res).round() * res;
             if muscle {
                 m.pressure_up += self.pressure_noise.sample();
                 m.pressure_down += self.pressure_noise.sample();

@@ -66,6 +66,17 @@ impl<T: Real> AdmittanceStage<T> {
         })
     }
 
+    /// The arm's closed-form kinematics (forward kinematics of the
+    /// readings, a bumpless start's inverse).
+    pub fn kinematics(&self) -> &TwoLinkPlanar<T> {
+        &self.arm
+    }
+
+    /// The sample time (s).
+    pub fn ts(&self) -> T {
+        self.filter.ts()
+    }
+
     /// The desired tool position `x_p + x_i` (m) for the offsets `x_i`.
     fn desired(&self, planned: &Vector3<T>, offsets: &SVector<T, 2>) -> Vector3<T> {
         let mut out = *planned;

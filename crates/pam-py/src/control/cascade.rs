@@ -11,8 +11,8 @@ use pyo3::prelude::*;
 
 /// A discrete PID (see pam-core's `pid` module for the exact update).
 #[pyclass(name = "Pid", module = "pam._pam")]
-struct PyPid {
-    inner: Pid<f64>,
+pub(crate) struct PyPid {
+    pub(crate) inner: Pid<f64>,
     built: Built,
 }
 

@@ -37,8 +37,8 @@ fn order_from(order: &str, np: i128, capacity: usize) -> PyResult<DesignOrder> {
 /// of `demand_filter_hz`, which shapes only the response to measurement
 /// noise).
 #[pyclass(name = "RstController", module = "pam._pam")]
-struct PyRstController {
-    inner: RstController<f64, N>,
+pub(crate) struct PyRstController {
+    pub(crate) inner: RstController<f64, N>,
     built: Built,
 }
 

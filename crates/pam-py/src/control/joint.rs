@@ -5,18 +5,26 @@
 use nalgebra::{SVector, Vector3};
 use numpy::IntoPyArray;
 use pam_core::control::joint::{
-    FeedForward, JointLoopConfig, JointSpaceConfig, JointSpaceLoop, LawConfig, ScalingReference,
-    ToolPoint,
+    AdmittanceLoop, FeedForward, JointLoopConfig, JointSpaceConfig, JointSpaceLoop, LawConfig,
+    ScalingReference, ToolPoint, JOINT_RST_CAPACITY,
 };
 use pam_core::control::pressure::FlatnessConfig;
+use pam_core::control::rst::{RstConfig, RstLaw};
+use pam_core::linear::poly::Poly;
 use pam_core::pipeline::{
     ArmMeasurements, Loop, Measurements, SafeState, Wrench, MAX_FORCE_SENSORS,
 };
+use pam_core::presets::seed001::seed001_control;
 use pam_core::presets::seed003::{seed003_flatness, seed003_observer, SEED003_OBSERVER_FEEDBACK};
 use pam_core::sim::setpoint::JointTarget;
+use pam_core::task::admittance::AxisImpedance;
+use pam_core::task::kinematics::TaskAxes;
+use pam_core::task::stage::AdmittanceStage;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::control::cascade::PyPid;
+use crate::control::design::PyRstController;
 use crate::convert::{values, vector3};
 use crate::objects::{kwargs, object_pymethods, Built};
 use crate::plant::arm::{angles, arm_dispatch, AnyArm, PyArm};
@@ -413,7 +421,9 @@ object_pymethods!(PyJointLoop {
             .joints
             .iter()
             .map(|j| match j {
-                JointLoopConfig::Muscle { law, .. } | JointLoopConfig::Motor { law } => match law {
+                JointLoopConfig::Muscle { law, .. }
+                | JointLoopConfig::Motor { law }
+                | JointLoopConfig::Cylinder { law, .. } => match law {
                     LawConfig::Pid(p) => (p.kp(), p.ki(), p.kd()),
                     LawConfig::Rst(_) => (f64::NAN, f64::NAN, f64::NAN),
                 },
@@ -520,9 +530,208 @@ object_pymethods!(PyJointLoop {
 /// Registers `pam.JointLoop`.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyJointLoop>()?;
+    m.add_class::<PyAdmittanceLoop>()?;
     m.add(
         "SEED003_OBSERVER_FEEDBACK",
         SEED003_OBSERVER_FEEDBACK.to_vec(),
     )?;
     Ok(())
 }
+
+/// A joint law object (`pam.RstController` or `pam.Pid`) as a joint loop's
+/// law, `laws[index]`.
+fn law_of(value: &Bound<'_, PyAny>, index: usize) -> PyResult<LawConfig<f64>> {
+    if let Ok(p) = value.cast::<PyPid>() {
+        return Ok(LawConfig::Pid(*p.borrow().inner.config()));
+    }
+    let r = value.cast::<PyRstController>().map_err(|_| {
+        bad(
+            "laws",
+            &format!("entry {index} must be a pam.RstController or a pam.Pid"),
+        )
+    })?;
+    let config = *r.borrow().inner.config();
+    let law = config.law();
+    let poly = |p: &Poly<f64, { crate::linear::N }>| {
+        Poly::<f64, JOINT_RST_CAPACITY>::from_slice(p.coeffs()).map_err(|_| {
+            bad(
+                "laws",
+                &format!("entry {index}: an RST law of at most {JOINT_RST_CAPACITY} coefficients"),
+            )
+        })
+    };
+    let joint = RstLaw::new(
+        poly(law.f())?,
+        poly(law.g())?,
+        poly(law.h())?,
+        law.integrator(),
+    )
+    .map_err(|e| KernelError(e.renamed("laws")))?;
+    let (lo, hi) = config.limits();
+    Ok(LawConfig::Rst(
+        RstConfig::builder(config.ts(), joint)
+            .limits(lo, hi)
+            .build()
+            .map_err(|e| KernelError(e.renamed("laws")))?,
+    ))
+}
+
+/// Seed 001's impedance controller (Richardson et al., *Impedance control
+/// for a pneumatic robot-based around pole-placement joint space
+/// controllers*, Fig. 10; docs/task-space.md): the planned hand position
+/// `x_p` (base frame, m) plus one admittance filter per task axis, x and z
+/// of the arm's plane (eq. 3, `mass`, `damping`, `stiffness` per axis, the
+/// force of the sensor at site 0), through the closed-form inverse
+/// kinematics to one law per joint (`laws`: `pam.RstController` or
+/// `pam.Pid`, rad in, `U_des` V out, at the loop's 10 ms), Fig. 5's
+/// linearising element and the pressure regulators of each cylinder; with
+/// `force_feedforward` the measured force, resolved to the joints, is
+/// balanced open loop (`-J^T F`). For a two-cylinder arm (`Arm.seed001()`).
+#[pyclass(name = "AdmittanceLoop", module = "pam._pam")]
+pub(crate) struct PyAdmittanceLoop {
+    pub(crate) config: JointSpaceConfig<f64, 2>,
+    pub(crate) front: AdmittanceStage<f64>,
+    inner: AdmittanceLoop<f64>,
+    built: Built,
+}
+
+impl PyAdmittanceLoop {
+    /// A fresh loop of this configuration.
+    pub(crate) fn build(&self) -> PyResult<AdmittanceLoop<f64>> {
+        Ok(self
+            .config
+            .build_admittance(self.front)
+            .map_err(KernelError)?)
+    }
+}
+
+object_pymethods!(PyAdmittanceLoop {
+    #[new]
+    #[pyo3(signature = (arm, laws, *, stiffness = (50.0, 50.0), damping = (50.0, 50.0), mass = (0.0, 0.0),
+        force_feedforward = true))]
+    fn new(
+        py: Python<'_>,
+        arm: &Bound<'_, PyArm>,
+        laws: &Bound<'_, PyAny>,
+        stiffness: (f64, f64),
+        damping: (f64, f64),
+        mass: (f64, f64),
+        force_feedforward: bool,
+    ) -> PyResult<Self> {
+        let rows: Vec<Bound<'_, PyAny>> = laws
+            .try_iter()
+            .map_err(|_| bad("laws", "must be a sequence of two laws"))?
+            .collect::<PyResult<_>>()?;
+        let built = Built::new(kwargs!(py, arm, laws = &rows, stiffness, damping, mass, force_feedforward))?;
+        let AnyArm::A2(a) = &arm.borrow().inner else {
+            return Err(bad("arm", "must have two joints"));
+        };
+        let parsed: [LawConfig<f64>; 2] = match rows.as_slice() {
+            [l0, l1] => [law_of(l0, 0)?, law_of(l1, 1)?],
+            _ => return Err(bad("laws", &format!("must hold one law per joint (2, got {})", rows.len()))),
+        };
+        let config = seed001_control(a, parsed, force_feedforward).map_err(|e| match e {
+            pam_core::Error::Inconsistent("joints") => bad("arm", "must have a cylinder on every joint"),
+            pam_core::Error::Inconsistent("sites") => bad("arm", "needs a force sensor at site 0"),
+            e => KernelError(e).into(),
+        })?;
+        let (k, c, m) = (
+            [stiffness.0, stiffness.1],
+            [damping.0, damping.1],
+            [mass.0, mass.1],
+        );
+        let impedances = [0, 1].map(|i| AxisImpedance {
+            mass: m[i],
+            damping: c[i],
+            stiffness: k[i],
+        });
+        let Some(Some(site)) = a.sites().first().copied() else {
+            return Err(bad("arm", "needs a force sensor at site 0"));
+        };
+        let tool = ToolPoint {
+            link: site.link,
+            point: site.point,
+        };
+        let axes = TaskAxes::new([true, false, true, false, false, false]).map_err(KernelError)?;
+        let front = AdmittanceStage::new(a.chain(), &tool, axes, impedances, 0, config.ts)
+            .map_err(|e| {
+                KernelError(e.renamed(match e.parameter() {
+                    "link" | "kind" | "axis" | "placement" => "arm",
+                    other => other,
+                }))
+            })?;
+        let inner = config.build_admittance(front).map_err(|e| match e {
+            pam_core::Error::Inconsistent("joint_ts") => bad("laws", "must run at the loop's 10 ms"),
+            e => KernelError(e.renamed(match e.parameter() {
+                "ts" => "laws",
+                other => other,
+            }))
+            .into(),
+        })?;
+        Ok(Self {
+            config,
+            front,
+            inner,
+            built,
+        })
+    }
+
+    /// Sample time (s).
+    #[getter]
+    pub(crate) fn ts(&self) -> f64 {
+        self.config.ts
+    }
+
+    /// Whether the measured force is balanced open loop.
+    #[getter]
+    fn force_feedforward(&self) -> bool {
+        self.config.force_feedforward.is_some()
+    }
+
+    /// The latched fault, or None.
+    #[getter]
+    fn fault(&self) -> Option<&'static str> {
+        self.inner.fault().map(fault_name)
+    }
+
+    /// One tick: the planned hand position (m, base frame), the measured
+    /// angles (deg) and the force the sensor reads (N, base frame) in; the
+    /// command as a dict of arrays: `valve_up`, `valve_down` (the two
+    /// regulators' voltages, V), `pressure_ref_up_bar`,
+    /// `pressure_ref_down_bar` (their set-points, gauge bar).
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        planned: &Bound<'py, PyAny>,
+        angles_deg: &Bound<'py, PyAny>,
+        force: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let planned = Vector3::from_row_slice(&values("planned", planned, &[3])?);
+        let f = values("force", force, &[3])?;
+        let zeros = [0.0; 2];
+        let zeros = zeros.into_pyobject(py)?;
+        let mut meas = readings::<2>(angles_deg, &zeros, &zeros)?;
+        if let Some(w) = meas.wrenches.first_mut() {
+            *w = Wrench::new(f[0], f[1], f[2], 0.0, 0.0, 0.0);
+        }
+        let out = self.inner.tick(planned, &meas);
+        let d = PyDict::new(py);
+        let bar = |p: f64| p / PA_PER_BAR;
+        d.set_item("valve_up", out.joints.map(|a| a.valve.up).to_vec().into_pyarray(py))?;
+        d.set_item("valve_down", out.joints.map(|a| a.valve.down).to_vec().into_pyarray(py))?;
+        d.set_item(
+            "pressure_ref_up_bar",
+            out.joints.map(|a| bar(a.pressure_ref.up)).to_vec().into_pyarray(py),
+        )?;
+        d.set_item(
+            "pressure_ref_down_bar",
+            out.joints.map(|a| bar(a.pressure_ref.down)).to_vec().into_pyarray(py),
+        )?;
+        Ok(d)
+    }
+
+    /// Clears the state and any latched fault.
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+});

@@ -9,11 +9,16 @@ use pam_core::dynamics::SerialChain;
 use pam_core::pipeline::{Wrench, MAX_FORCE_SENSORS};
 use pam_core::plant::actuator::{MotorJoint, MotorJointConfig, MuscleJoint, MuscleJointConfig};
 use pam_core::plant::arm::{Arm, ArmJoint, ArmState, ForceSite, JointActuator};
+use pam_core::plant::cylinder::{
+    CylinderDrive, CylinderGeometry, CylinderJoint, CylinderJointConfig,
+};
 use pam_core::plant::hysteresis::MaxwellSlipConfig;
+use pam_core::plant::joint001::Joint001Config;
 use pam_core::plant::muscle::Dmsp20;
 use pam_core::plant::pneumatics::{Pneumatics, ValveConfig};
 use pam_core::plant::rig::PulleyGeometry;
 use pam_core::plant::stops::LimitStops;
+use pam_core::presets::seed001::{seed001_arm, SEED001_REGULATORS};
 use pam_core::presets::seed003::{seed003_arm, seed003_rig};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -82,6 +87,17 @@ const MOTOR_KEYS: [&str; 5] = [
     "coulomb_friction",
     "friction_velocity",
 ];
+const CYLINDER_KEYS: [&str; 9] = [
+    "base_distance",
+    "rod_distance",
+    "base_angle_deg",
+    "force_gain",
+    "voltage_limit",
+    "equilibrium_pressure_bar",
+    "pressure_gain_bar",
+    "null_voltage",
+    "valve_time_constant",
+];
 
 /// `d[key]` as a number, or `default`.
 fn get(d: &Bound<'_, PyDict>, key: &'static str, default: f64) -> PyResult<f64> {
@@ -96,24 +112,23 @@ fn joint_of(value: &Bound<'_, PyAny>, index: usize) -> PyResult<ArmJoint<f64>> {
     let mut allowed: Vec<&str> = COMMON_KEYS.to_vec();
     allowed.extend(MUSCLE_KEYS);
     allowed.extend(MOTOR_KEYS);
+    allowed.extend(CYLINDER_KEYS);
     let d = entries("joints", value, &allowed)?;
+    const KINDS: &str = "must be 'muscle', 'motor', 'cylinder' or 'passive'";
     let kind: String = match d.get_item("kind")? {
-        Some(k) => k
-            .extract()
-            .map_err(|_| bad("kind", "must be 'muscle', 'motor' or 'passive'"))?,
+        Some(k) => k.extract().map_err(|_| bad("kind", KINDS))?,
         None => return Err(bad("kind", &format!("is missing from joint {index}"))),
     };
-    let foreign: &[&str] = match kind.as_str() {
-        "muscle" => &MOTOR_KEYS,
-        "motor" => &MUSCLE_KEYS,
+    let own: &[&str] = match kind.as_str() {
+        "muscle" => &MUSCLE_KEYS,
+        "motor" => &MOTOR_KEYS,
+        "cylinder" => &CYLINDER_KEYS,
         "passive" => &[],
-        _ => return Err(bad("kind", "must be 'muscle', 'motor' or 'passive'")),
+        _ => return Err(bad("kind", KINDS)),
     };
     for key in d.keys() {
         let k: String = key.extract()?;
-        let passive_extra = kind == "passive"
-            && (MUSCLE_KEYS.contains(&k.as_str()) || MOTOR_KEYS.contains(&k.as_str()));
-        if foreign.contains(&k.as_str()) || passive_extra {
+        if !(COMMON_KEYS.contains(&k.as_str()) || own.contains(&k.as_str())) {
             return Err(bad(
                 "joints",
                 &format!("entry {index} is a {kind} joint and takes no {k:?}"),
@@ -182,6 +197,40 @@ fn joint_of(value: &Bound<'_, PyAny>, index: usize) -> PyResult<ArmJoint<f64>> {
                 .map_err(rename)?,
             )
         }
+        "cylinder" => {
+            let j3 = Joint001Config::<f64>::seed001().map_err(rename)?;
+            let (pe, k, null, lag) = SEED001_REGULATORS;
+            let g = j3.cylinder.geometry;
+            let config = CylinderJointConfig {
+                drive: CylinderDrive {
+                    geometry: CylinderGeometry {
+                        base_distance: get(&d, "base_distance", g.base_distance)?,
+                        rod_distance: get(&d, "rod_distance", g.rod_distance)?,
+                        base_angle: get(&d, "base_angle_deg", g.base_angle.to_degrees())?
+                            .to_radians(),
+                    },
+                    force_gain: get(&d, "force_gain", j3.cylinder.force_gain)?,
+                    voltage_limit: get(&d, "voltage_limit", j3.cylinder.voltage_limit)?,
+                },
+                equilibrium_pressure: get(&d, "equilibrium_pressure_bar", pe / PA_PER_BAR)?
+                    * PA_PER_BAR,
+                pressure_gain: get(&d, "pressure_gain_bar", k / PA_PER_BAR)? * PA_PER_BAR,
+                null_voltage: get(&d, "null_voltage", null)?,
+                time_constant: get(&d, "valve_time_constant", lag)?,
+            };
+            JointActuator::Cylinder(CylinderJoint::new(config, limits.min, limits.max).map_err(
+                |e| {
+                    KernelError(e.renamed(match e.parameter() {
+                        "base_angle" => "base_angle_deg",
+                        "equilibrium_pressure" => "equilibrium_pressure_bar",
+                        "pressure_gain" => "pressure_gain_bar",
+                        "time_constant" => "valve_time_constant",
+                        "geometry" => "limits_deg",
+                        other => other,
+                    }))
+                },
+            )?)
+        }
         "motor" => JointActuator::Motor(
             MotorJoint::new(MotorJointConfig {
                 time_constant: get(&d, "time_constant", 1e-3)?,
@@ -234,9 +283,27 @@ pub(crate) fn kinds<const N: usize>(arm: &Arm<f64, N>) -> Vec<&'static str> {
         .map(|j| match j.actuator {
             JointActuator::Muscle(_) => "muscle",
             JointActuator::Motor(_) => "motor",
+            JointActuator::Cylinder(_) => "cylinder",
             JointActuator::Passive => "passive",
         })
         .collect()
+}
+
+/// `1 / sin(C3)` per joint of `arm` at `q_deg` (NaN without a cylinder).
+fn linearising_gains<const N: usize>(
+    arm: &Arm<f64, N>,
+    q_deg: &Bound<'_, PyAny>,
+) -> PyResult<Vec<f64>> {
+    let q: SVector<f64, N> = angles("q_deg", q_deg)?;
+    Ok(arm
+        .joints()
+        .iter()
+        .zip(q.iter())
+        .map(|(j, &qi)| match j.actuator {
+            JointActuator::Cylinder(c) => c.config().drive.linearising_gain(qi),
+            _ => f64::NAN,
+        })
+        .collect())
 }
 
 /// A `(6, N)` state array (rows `q, qd, a0..a3`).
@@ -259,7 +326,8 @@ fn state_of<const N: usize>(value: &Bound<'_, PyAny>) -> PyResult<ArmState<f64, 
 /// * `kind`: `"muscle"` (an antagonistic DMSP-20 pair on a pulley, seed
 ///   003's `h = h0 +/- (r/l)(q - q0)`, `Q = r (F1 - F2)`, with valves,
 ///   chambers and Maxwell-slip hysteresis), `"motor"` (a torque-controlled
-///   motor: first-order lag, saturation, gear friction) or `"passive"`;
+///   motor: first-order lag, saturation, gear friction), `"cylinder"` or
+///   `"passive"`;
 /// * all kinds: `friction` (bearing, N m s/rad, 0), `limits_deg` ((min,
 ///   max), (-170, 170)), `limit_stiffness` (N m/rad, 2000),
 ///   `limit_damping` (N m s/rad, 20);
@@ -268,7 +336,14 @@ fn state_of<const N: usize>(value: &Bound<'_, PyAny>) -> PyResult<ArmState<f64, 
 ///   (True), `hysteresis_band_n` (40), `supply_bar` (7, absolute);
 /// * motor: `torque_limit` (N m, 20), `time_constant` (s, 1e-3),
 ///   `viscous_friction` (0.2), `coulomb_friction` (0.2),
-///   `friction_velocity` (rad/s, 0.01).
+///   `friction_velocity` (rad/s, 0.01);
+/// * cylinder (seed 001: `F = A (p_1 - p_2)`, torque `F r sin(C3)`, one
+///   pressure regulator per chamber at `P_e +/- k u` with a first-order
+///   lag; defaults seed 001's joint 3): `base_distance` (m, 0.30),
+///   `rod_distance` (m, 0.10), `base_angle_deg` (115), `force_gain` (N/V,
+///   `K_F = 2 A k`, 483.1), `voltage_limit` (V, 1), `equilibrium_pressure_bar`
+///   (gauge, 3), `pressure_gain_bar` (bar/V, 3), `null_voltage` (V, 5),
+///   `valve_time_constant` (s, 0.005).
 ///
 /// `sites`: up to three force/torque sensor sites `(link, (x, y, z))`
 /// (link frame, m); site 0 is the tool by convention.
@@ -348,6 +423,20 @@ object_pymethods!(PyArm {
         Ok(Self {
             inner: AnyArm::A1(seed003_rig().map_err(KernelError)?),
             built: Built::by(Some("seed003_rig"), kwargs!(py))?,
+        })
+    }
+
+    /// Seed 001's robot as the kernel's preset builds it
+    /// (`pam_core::presets::seed001`; docs/arm.md, "Seed 001's robot"):
+    /// joints 2 and 3 in a vertical plane (links 0.45 m and 0.40 m, both
+    /// axes `-y`, `z` up), each a double-acting cylinder on its linkage
+    /// (joint 3 `Joint001`'s), counter-masses leaving a residual gravity, a
+    /// 3-axis force sensor at the hand (site 0).
+    #[staticmethod]
+    fn seed001(py: Python<'_>) -> PyResult<Self> {
+        Ok(Self {
+            inner: AnyArm::A2(seed001_arm().map_err(KernelError)?),
+            built: Built::by(Some("seed001"), kwargs!(py))?,
         })
     }
 
@@ -435,6 +524,20 @@ object_pymethods!(PyArm {
                         d.set_item("coulomb_friction", c.coulomb_friction)?;
                         d.set_item("friction_velocity", c.friction_velocity)?;
                     }
+                    JointActuator::Cylinder(c) => {
+                        let c = c.config();
+                        let g = c.drive.geometry;
+                        d.set_item("kind", "cylinder")?;
+                        d.set_item("base_distance", g.base_distance)?;
+                        d.set_item("rod_distance", g.rod_distance)?;
+                        d.set_item("base_angle_deg", g.base_angle.to_degrees())?;
+                        d.set_item("force_gain", c.drive.force_gain)?;
+                        d.set_item("voltage_limit", c.drive.voltage_limit)?;
+                        d.set_item("equilibrium_pressure_bar", c.equilibrium_pressure / PA_PER_BAR)?;
+                        d.set_item("pressure_gain_bar", c.pressure_gain / PA_PER_BAR)?;
+                        d.set_item("null_voltage", c.null_voltage)?;
+                        d.set_item("valve_time_constant", c.time_constant)?;
+                    }
                     JointActuator::Passive => d.set_item("kind", "passive")?,
                 }
                 out.append(d)?;
@@ -447,7 +550,9 @@ object_pymethods!(PyArm {
     /// wrenches): muscle pairs at `mean_pressure_bar -/+ dP`, motors at
     /// their holding torque. Returns `(state, hold)`: the `(6, N)` state
     /// (rows `q, qd, a0..a3`, SI, absolute Pa) and per joint `dP` (bar) on
-    /// a muscle joint, the torque (N m) on a motor joint, 0 on a passive one.
+    /// a muscle joint, the torque (N m) on a motor joint, the control
+    /// voltage (V) on a cylinder joint (its chambers at `P_e +/- k u`;
+    /// `mean_pressure_bar` is the muscles' only), 0 on a passive one.
     #[pyo3(signature = (q_deg, mean_pressure_bar = 3.0))]
     fn equilibrium<'py>(
         &self,
@@ -470,6 +575,7 @@ object_pymethods!(PyArm {
                 .zip(x.row(2).iter())
                 .map(|((j, &d), &torque)| match j.actuator {
                     JointActuator::Muscle(_) => d / PA_PER_BAR,
+                    JointActuator::Cylinder(_) => d,
                     JointActuator::Motor(_) => torque,
                     JointActuator::Passive => 0.0,
                 })
@@ -489,6 +595,16 @@ object_pymethods!(PyArm {
             let x = state_of(state)?;
             Ok(a.actuator_torques(&x).iter().copied().collect::<Vec<_>>().into_pyarray(py))
         })
+    }
+
+    /// Fig. 5's linearising gain `1 / sin(C3)` of each cylinder joint at
+    /// the joint angles `q_deg` (NaN on a joint without a cylinder).
+    fn linearising_gains<'py>(
+        &self,
+        py: Python<'py>,
+        q_deg: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        arm_dispatch!(&self.inner, a => Ok(linearising_gains(a, q_deg)?.into_pyarray(py)))
     }
 
     /// Kinetic plus potential energy of the chain (J) in `state`.

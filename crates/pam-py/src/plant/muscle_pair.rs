@@ -42,6 +42,10 @@ pub(crate) fn arm_muscle(arm: &PyArm, joint: i128) -> PyResult<ArmMuscle<f64>> {
             "joint",
             &format!("{joint} is a motor joint, not a muscle joint"),
         )),
+        JointActuator::Cylinder(_) => Err(bad(
+            "joint",
+            &format!("{joint} is a cylinder joint, not a muscle joint"),
+        )),
         JointActuator::Passive => Err(bad(
             "joint",
             &format!("{joint} is a passive joint, not a muscle joint"),
