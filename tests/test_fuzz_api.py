@@ -57,6 +57,8 @@ LINK = {"mass": 1.0, "com": (0.1, 0.0, 0.0), "inertia": np.diag([0.001, 0.01, 0.
 PLANAR = _pam.Chain([{"kind": "revolute", "axis": (0, -1, 0), **LINK},
                      {"kind": "revolute", "axis": (0, -1, 0), "xyz": (0.3, 0.0, 0.0), **LINK}])
 TASK_PID = {"kp": [200.0, 150.0], "ki": [5.0, 5.0], "kd": [10.0, 10.0]}
+SEED001_ARM = _pam.Arm.seed001()
+SEED001_LAWS = [_pam.Pid(ts=0.01, kp=1.0), _pam.Pid(ts=0.01, kp=1.0)]
 VALID_FOR: dict[str, dict[str, Any]] = {
     "Rls.update": {"u": 0.5, "y": 0.1},
     "Fault": {"target": "angle", "kind": "nan"},
@@ -70,6 +72,8 @@ VALID_FOR: dict[str, dict[str, Any]] = {
     "admittance_tuning": {"rule": "seed004", "gain": 50.0, "time_constant": 0.2, "damping_ratio": 0.7},
     "PidAdmittance": {"proportional": 0.01},
     "TaskSpacePid": TASK_PID,
+    "AdmittanceLoop": {"arm": SEED001_ARM, "laws": SEED001_LAWS},
+    "AdmittanceLoop.step": {"planned": [0.66, 0.0, -0.27], "angles_deg": [9.0, -66.0], "force": [1.0, 0.0, 0.0]},
     "TaskSpacePid.update": {"desired": [0.0, 0.1], "measured": [0.0, 0.0], "jacobian": np.eye(2)},
     "check_theorem1": {"chain": PLANAR, "kp": [400.0, 300.0], "ki": [1.0, 1.0], "kd": [30.0, 30.0],
                        "lower": [0.3, 0.5], "upper": [1.0, 1.5], "axes": ["vx", "wy"], "samples": 3},
@@ -86,7 +90,7 @@ def calibrated() -> Any:
 
 
 #: Instances the defaults cannot build.
-INSTANCES: dict[str, Any] = {"Arm": ARM, "CalibratedTorque": calibrated(), "TaskSpacePid": _pam.TaskSpacePid(ts=0.01, **TASK_PID)}
+INSTANCES: dict[str, Any] = {"AdmittanceLoop": _pam.AdmittanceLoop(SEED001_ARM, SEED001_LAWS), "Arm": ARM, "CalibratedTorque": calibrated(), "TaskSpacePid": _pam.TaskSpacePid(ts=0.01, **TASK_PID)}
 
 
 def params(fn: Callable[..., Any]) -> list[inspect.Parameter]:

@@ -53,7 +53,20 @@ EXAMPLES: dict[str, list[Callable[[], Any]]] = {
         lambda: pam.AdmittanceFilter(ts=0.01, stiffness=50.0, damping=50.0),
         lambda: pam.AdmittanceFilter(ts=0.002, stiffness=250.0, damping=20.0, mass=1.5),
     ],
+    "AdmittanceLoop": [
+        lambda: pam.AdmittanceLoop(pam.Arm.seed001(), [pam.Pid(ts=0.01, kp=2.0, ki=1.0), pam.Pid(ts=0.01, kp=1.0)]),
+        lambda: pam.AdmittanceLoop(
+            pam.Arm.seed001(),
+            [pam.RstController([1.0, -1.8, 0.8], [0.0, 0.0, 0.01], [1.0, -0.6, 0.09], ts=0.01, demand_filter_hz=6.0, u_min=-1.0, u_max=1.0),
+             pam.Pid(ts=0.01, kp=1.0)],
+            stiffness=(170.0, 50.0),
+            damping=(50.0, 130.0),
+            force_feedforward=False,
+        ),
+    ],
     "Arm": [
+        pam.Arm.seed001,
+        lambda: pam.Arm(pam.Arm.seed001().chain, [{"kind": "cylinder", "base_angle_deg": 60.0, "limits_deg": (-20.0, 60.0)}, {"kind": "cylinder", "limits_deg": (-85.0, 30.0)}]),
         pam.Arm.seed003_rig,
         pam.Arm.seed003,
         lambda: pam.Arm(chain2(), [{"kind": "muscle", "limits_deg": (-40.0, 40.0)}, {"kind": "motor", "torque_limit": 5.0}], sites=[(1, (0.2, 0.0, 0.0))]),
@@ -137,6 +150,11 @@ def rig_run(rig: Any) -> Any:
 
 
 def arm_run(arm: Any) -> Any:
+    if "cylinder" in arm.joint_kinds:
+        loop = pam.AdmittanceLoop(arm, [pam.Pid(ts=0.01, kp=1.0)] * 2) if arm.sites else None
+        if loop is None:
+            return [arm.parameters(), arm.linearising_gains([10.0, -40.0]), arm.equilibrium([10.0, -40.0])]
+        return _pam.simulate_arm(arm, loop, np.tile([0.66, 0.0, -0.27], (20, 1)), duration=0.2, angle_noise_rad=0.002)
     pose = [0.0] * arm.dof
     run = pam.simulate(arm, pam.JointLoop(arm, pose_deg=pose), pam.JointTrajectory(pose), duration=0.02, wrenches=[(0.0, 0, (0, 0, -2.0, 0, 0, 0))] if arm.sites else [])
     return run.signals
@@ -157,6 +175,7 @@ BEHAVIOUR: dict[str, Callable[[Any], Any]] = {
     "Actuation": lambda a: (a.valve_up, a.valve_down, a.pressure_ref_up_bar, a.pressure_ref_down_bar),
     "AdaptiveController": lambda c: [c.step(r, y) for r, y in zip(*series(1))] + [c.model(), c.counters()],
     "AdmittanceFilter": lambda f: f.run(np.sin(np.linspace(0.0, 6.0, 40))),
+    "AdmittanceLoop": lambda loop: [loop.step([0.66, 0.0, -0.27 + 0.001 * k], [9.0, -66.0], [2.0, 0.0, -1.0]) for k in range(5)] + [loop.fault],
     "Arm": arm_run,
     "ArxPlant": lambda p: [p.step(u) for u in series(2)[0]],
     "CaldwellMuscle": lambda m: [m.at_angle(np.linspace(25, 65, 9)), m.force(2.0, np.linspace(25, 65, 9))],

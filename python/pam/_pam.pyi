@@ -14,6 +14,7 @@ from numpy.typing import ArrayLike, NDArray
 from typing_extensions import Self
 
 __all__ = [
+    "AdmittanceLoop",
     "Arm",
     "JointLoop",
     "JointTrajectory",
@@ -700,13 +701,17 @@ class Chain:
 class Arm:
     """An arm of 1 to 8 joints: a Chain with one actuator per joint.
 
-    Joints are dicts: ``kind`` (``"muscle"``, ``"motor"``, ``"passive"``),
+    Joints are dicts: ``kind`` (``"muscle"``, ``"motor"``, ``"cylinder"``,
+    ``"passive"``),
     ``friction`` (N m s/rad), ``limits_deg``, ``limit_stiffness``,
     ``limit_damping``; muscle: ``rest_length``, ``lever_radius``,
     ``neutral_angle_deg``, ``neutral_contraction``, ``hysteresis``,
     ``hysteresis_band_n``, ``supply_bar``; motor: ``torque_limit``,
     ``time_constant``, ``viscous_friction``, ``coulomb_friction``,
-    ``friction_velocity``. ``sites``: up to three ``(link, (x, y, z))``.
+    ``friction_velocity``; cylinder: ``base_distance``, ``rod_distance``,
+    ``base_angle_deg``, ``force_gain``, ``voltage_limit``,
+    ``equilibrium_pressure_bar``, ``pressure_gain_bar``, ``null_voltage``,
+    ``valve_time_constant``. ``sites``: up to three ``(link, (x, y, z))``.
     """
 
     def __new__(
@@ -718,6 +723,10 @@ class Arm:
     ) -> Self: ...
     def config(self) -> dict[str, Any]:
         """The keyword arguments that rebuild this object (docs/architecture.md)."""
+    @staticmethod
+    def seed001() -> Arm:
+        """Seed 001's robot: joints 2 and 3 in a vertical plane, each a
+        double-acting cylinder on its linkage, a force sensor at the hand."""
     @staticmethod
     def seed003() -> Arm:
         """The seed 003 7-axis arm as the kernel's preset builds it."""
@@ -738,10 +747,40 @@ class Arm:
     def parameters(self) -> list[dict[str, Any]]: ...
     def equilibrium(self, q_deg: ArrayLike, mean_pressure_bar: float = 3.0) -> tuple[_FloatArray, _FloatArray]:
         """``(state (6, N), hold (N,))``: hold is dP (bar) on a muscle joint,
-        the holding torque (N m) on a motor joint."""
+        the holding torque (N m) on a motor joint, the control voltage (V)
+        on a cylinder joint."""
     def actuator_torques(self, state: ArrayLike) -> _FloatArray: ...
+    def linearising_gains(self, q_deg: ArrayLike) -> _FloatArray:
+        """``1 / sin(C3)`` per cylinder joint (NaN on the others)."""
     def mechanical_energy(self, state: ArrayLike) -> float: ...
     def set_external_wrench(self, site: int, wrench: ArrayLike) -> None: ...
+
+@final
+class AdmittanceLoop:
+    """Seed 001 Fig. 10 on a two-cylinder arm: admittance filters along x
+    and z of the hand, inverse kinematics, one law per joint (rad in, V
+    out) through the linearising element, optional force feed-forward."""
+
+    def __new__(
+        cls,
+        arm: Arm,
+        laws: Sequence[RstController | Pid],
+        *,
+        stiffness: tuple[float, float] = (50.0, 50.0),
+        damping: tuple[float, float] = (50.0, 50.0),
+        mass: tuple[float, float] = (0.0, 0.0),
+        force_feedforward: bool = True,
+    ) -> Self: ...
+    def config(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild this object (docs/architecture.md)."""
+    @property
+    def ts(self) -> float: ...
+    @property
+    def force_feedforward(self) -> bool: ...
+    @property
+    def fault(self) -> str | None: ...
+    def step(self, planned: ArrayLike, angles_deg: ArrayLike, force: ArrayLike) -> dict[str, _FloatArray]: ...
+    def reset(self) -> None: ...
 
 @final
 class JointLoop:
@@ -829,8 +868,8 @@ class JointTrajectory:
 
 def simulate_arm(
     arm: Arm,
-    loop: JointLoop,
-    trajectory: JointTrajectory,
+    loop: JointLoop | AdmittanceLoop,
+    trajectory: JointTrajectory | ArrayLike,
     *,
     duration: float,
     plant_dt: float = 1e-4,
@@ -839,6 +878,7 @@ def simulate_arm(
     initial_deg: Sequence[float] | None = None,
     mean_pressure_bar: float = 3.0,
     encoder_bits: int = 17,
+    angle_noise_rad: float = 0.0,
     pressure_noise_bar: float = 0.002,
     wrench_noise: float = 0.1,
     seed: int = 1,

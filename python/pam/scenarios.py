@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from pam import _pam, arms, faults, seed000, seed001, seed002, seed002_muscle, seed003
+from pam import _pam, arms, faults, seed000, seed001, seed001_arm, seed002, seed002_muscle, seed003
 from pam.run import Run, simulate
 
 #: Seed 000 Fig. 8 set-up: mid-range 10 deg step at 20 deg/s, 3 kg tip.
@@ -90,6 +90,7 @@ SCENARIOS: dict[str, Callable[..., Any]] = {
     **seed002_muscle.STUDIES,
     **seed002.STUDIES,
     **faults.STUDIES,
+    **seed001_arm.STUDIES,
     "fig8": fig8_step,
     "seed001-pid": seed001_pid,
     "seed001-rst": seed001_rst,

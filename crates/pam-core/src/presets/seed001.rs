@@ -143,7 +143,7 @@ impl ArxStructure {
 /// * **Counterbalance.** Each link is a uniform rod (2.0 kg and 1.5 kg)
 ///   plus a counter-mass behind its joint (5.0 kg at 0.33 m, 1.5 kg at
 ///   0.165 m). The chain's own `g(q)` is the residual gravity: about
-///   1.5 N m at joint 2 and 0.51 N m at joint 3 with the links level
+///   2.0 N m at joint 2 and 0.51 N m at joint 3 with the links level
 ///   (`Joint001`'s `G_r` is 0.5 N m).
 /// * **Cylinders.** Joint 3 has `Joint001`'s geometry and `K_F`; joint 2
 ///   the same cylinder pinned at `d = 0.30 m`, `r = 0.10 m`, 60 deg, so

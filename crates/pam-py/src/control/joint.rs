@@ -608,7 +608,9 @@ impl PyAdmittanceLoop {
 object_pymethods!(PyAdmittanceLoop {
     #[new]
     #[pyo3(signature = (arm, laws, *, stiffness = (50.0, 50.0), damping = (50.0, 50.0), mass = (0.0, 0.0),
-        force_feedforward = true))]
+        force_feedforward = true),
+        text_signature = "(arm, laws, *, stiffness=(50.0, 50.0), damping=(50.0, 50.0), mass=(0.0, 0.0), \
+        force_feedforward=True)")]
     fn new(
         py: Python<'_>,
         arm: &Bound<'_, PyArm>,
