@@ -161,3 +161,17 @@ def test_admittance_loop_refuses_bad_arms_and_laws() -> None:
     with pytest.raises(pam.PamError) as e:
         pam.AdmittanceLoop(pam.Arm.seed001(), [law, law], stiffness=(-1.0, 50.0))
     assert e.value.parameter == "stiffness"
+
+
+def test_the_preset_is_the_urdf_of_rods_and_counter_masses() -> None:
+    """The kernel's counterbalanced links against the URDF's rods and point
+    masses, merged by the URDF reader's parallel-axis theorem."""
+    urdf = pam.Chain.from_urdf(pam.arms.MODELS / "seed001_robot.urdf")
+    preset = pam.Arm.seed001().chain
+    rng = np.random.default_rng(4)
+    for q in rng.uniform(-1.2, 1.0, size=(5, 2)):
+        assert np.allclose(urdf.mass_matrix(q), preset.mass_matrix(q), rtol=1e-12, atol=1e-14)
+        assert np.allclose(urdf.gravity_torques(q), preset.gravity_torques(q), rtol=1e-12, atol=1e-14)
+    limits = pam.urdf.joint_limits(pam.arms.MODELS / "seed001_robot.urdf")
+    travel = [(j["lower"], j["upper"]) for j in limits]
+    assert np.allclose(np.radians(pam.Arm.seed001().limits_deg), travel)
