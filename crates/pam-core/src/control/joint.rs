@@ -1093,6 +1093,51 @@ mod tests {
         assert_eq!(bad.build().err(), Some(Error::OutOfRange("force_site")));
     }
 
+    /// Seed 001 Fig. 10 behind the gate: preset at the planned point, the
+    /// first tick with no force commands the holding voltages (bumpless);
+    /// a front stage at another sample time is refused.
+    #[test]
+    fn the_admittance_loop_starts_bumplessly_at_the_planned_point() {
+        use crate::presets::seed001::{seed001_arm, seed001_control, seed001_hand};
+        use crate::task::admittance::AxisImpedance;
+        use crate::task::kinematics::TaskAxes;
+        let arm = seed001_arm::<f64>().unwrap();
+        let law = LawConfig::Pid(
+            PidConfig::builder(0.01)
+                .gains(2.0, 1.0, 0.0)
+                .build()
+                .unwrap(),
+        );
+        let config = seed001_control(&arm, [law; 2], true).unwrap();
+        let axes = TaskAxes::new([true, false, true, false, false, false]).unwrap();
+        let z = AxisImpedance {
+            mass: 0.0,
+            damping: 50.0,
+            stiffness: 50.0,
+        };
+        let front =
+            |ts: f64| AdmittanceStage::new(arm.chain(), &seed001_hand(), axes, [z; 2], 0, ts);
+        let mut l = config.build_admittance(front(0.01).unwrap()).unwrap();
+        let q = SVector::<f64, 2>::new(0.15, -1.1);
+        let (x, hold) = arm.equilibrium(&q, 3e5).unwrap();
+        let meas = arm.true_readings(&x);
+        let planned = l.stages().first().kinematics().forward(&q);
+        l.preset(&planned, &meas, &hold).unwrap();
+        let out = l.tick(planned, &meas);
+        assert_eq!(l.fault(), None);
+        for (k, j) in arm.joints().iter().enumerate() {
+            let JointActuator::Cylinder(c) = j.actuator else {
+                unreachable!()
+            };
+            let u = out.joints[k].valve.up - c.config().null_voltage;
+            assert!((u - hold[k]).abs() < 1e-9, "joint {k}: {u} vs {}", hold[k]);
+        }
+        assert_eq!(
+            config.build_admittance(front(0.02).unwrap()).err(),
+            Some(Error::Inconsistent("joint_ts"))
+        );
+    }
+
     /// A one-joint chain (its inertia does not matter without feed-forward).
     fn one_link() -> SerialChain<f64, 1> {
         SerialChain::new(
