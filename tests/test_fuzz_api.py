@@ -57,6 +57,8 @@ LINK = {"mass": 1.0, "com": (0.1, 0.0, 0.0), "inertia": np.diag([0.001, 0.01, 0.
 PLANAR = _pam.Chain([{"kind": "revolute", "axis": (0, -1, 0), **LINK},
                      {"kind": "revolute", "axis": (0, -1, 0), "xyz": (0.3, 0.0, 0.0), **LINK}])
 TASK_PID = {"kp": [200.0, 150.0], "ki": [5.0, 5.0], "kd": [10.0, 10.0]}
+SEED001_ARM = _pam.Arm.seed001()
+SEED001_LAWS = [_pam.Pid(ts=0.01, kp=1.0), _pam.Pid(ts=0.01, kp=1.0)]
 VALID_FOR: dict[str, dict[str, Any]] = {
     "Rls.update": {"u": 0.5, "y": 0.1},
     "Fault": {"target": "angle", "kind": "nan"},
@@ -72,6 +74,8 @@ VALID_FOR: dict[str, dict[str, Any]] = {
     "PidAdmittanceLoop": {"arm": _pam.Arm.seed004(), "admittance": (0.005, 0.004, 0.0), "kp": [500.0] * 7,
                           "ki": [0.0] * 7, "kd": [20.0] * 7},
     "TaskSpacePid": TASK_PID,
+    "AdmittanceLoop": {"arm": SEED001_ARM, "laws": SEED001_LAWS},
+    "AdmittanceLoop.step": {"planned": [0.66, 0.0, -0.27], "angles_deg": [9.0, -66.0], "force": [1.0, 0.0, 0.0]},
     "TaskSpacePid.update": {"desired": [0.0, 0.1], "measured": [0.0, 0.0], "jacobian": np.eye(2)},
     "HybridTaskLoop": {"model": PLANAR, "point": [0.25, 0.0, 0.0], "stiffness": [100.0, 100.0],
                        "damping": [10.0, 10.0], "inertia": [1.0, 1.0]},
@@ -94,7 +98,8 @@ def calibrated() -> Any:
 
 #: Instances the defaults cannot build.
 INSTANCES: dict[str, Any] = {
-    "Arm": ARM, "CalibratedTorque": calibrated(), "TaskSpacePid": _pam.TaskSpacePid(ts=0.01, **TASK_PID),
+    "AdmittanceLoop": _pam.AdmittanceLoop(SEED001_ARM, SEED001_LAWS), "Arm": ARM, "CalibratedTorque": calibrated(),
+    "TaskSpacePid": _pam.TaskSpacePid(ts=0.01, **TASK_PID),
     "HybridTaskLoop": _pam.HybridTaskLoop(PLANAR, ts=0.002, point=[0.25, 0.0, 0.0], stiffness=[100.0, 100.0],
                                           damping=[10.0, 10.0], inertia=[1.0, 1.0]),
     "TaskPath": _pam.TaskPath(np.zeros((3, 2)), ts=0.002),

@@ -5,7 +5,8 @@
 //! valve flow and chamber pressure ([`pneumatics`]), rate-independent muscle
 //! hysteresis ([`hysteresis`]) and the 1-DoF antagonistic rig of seed 000
 //! ([`rig`]). The plants of one paper each: the published ARX models
-//! ([`arx`]), seed 001's cylinder-driven joint ([`joint001`]) and seed
+//! ([`arx`]), seed 001's cylinder-driven joint ([`joint001`], its cylinder and the
+//! arm's cylinder joints in [`cylinder`]) and seed
 //! 002's PWM-switched elbow ([`elbow`]). What an arm touches at a sensor
 //! site, the simulated human and a wall: [`environment`].
 
@@ -13,6 +14,7 @@ pub mod actuator;
 pub mod arm;
 pub mod arx;
 pub mod caldwell;
+pub mod cylinder;
 pub mod elbow;
 pub mod environment;
 pub mod hysteresis;
