@@ -31,10 +31,10 @@ use pam_core::sim::sensors::{ArmSensorConfig, ArmSensors};
 use pam_core::sim::sensors::{SensorConfig, Sensors};
 use pam_core::sim::setpoint::Reference;
 use pam_core::sim::setpoint::Setpoint;
-use pam_core::sim::setpoint::{JointTarget, JointTrajectory, SampledTrajectory};
+use pam_core::sim::setpoint::{JointTarget, JointTrajectory, Sampled, SampledTrajectory};
 use pam_core::sim::simulator::{max_plant_dt, SUGGESTED_TOLERANCE};
 use pam_core::sim::{
-    Recorded, Row, Signal, Simulated, Simulator, Trace, DEFAULT_PLANT_DT, MAX_SUBSTEPS,
+    Recorded, Signal, Simulated, Simulator, Trace, DEFAULT_PLANT_DT, MAX_SUBSTEPS,
 };
 use pam_core::task::hybrid_stage::HybridPath;
 use pam_core::task::pid_admittance::HumanArm;
@@ -240,35 +240,6 @@ impl ArmLoop<2> for AdmittanceLoop<f64> {
     }
 }
 
-/// A planned hand path sampled at the loop's ticks (base frame, m), held
-/// at its last point.
-struct PlannedPath {
-    points: Vec<nalgebra::Vector3<f64>>,
-    ts: f64,
-    tick: usize,
-}
-
-impl Reference<f64> for PlannedPath {
-    type Value = nalgebra::Vector3<f64>;
-    const SIGNALS: &'static [Signal] = &[Signal::vector("planned_position", 3)];
-    fn ts(&self) -> f64 {
-        self.ts
-    }
-    fn next_value(&mut self) -> nalgebra::Vector3<f64> {
-        let last = self.points.len().saturating_sub(1);
-        let p = self
-            .points
-            .get(self.tick.min(last))
-            .copied()
-            .unwrap_or_else(nalgebra::Vector3::zeros);
-        self.tick = self.tick.saturating_add(1);
-        p
-    }
-    fn record(value: &nalgebra::Vector3<f64>, row: &mut Row<'_, f64>) {
-        row.extend(value.iter().copied());
-    }
-}
-
 /// Runs an `AdmittanceLoop` on a two-joint arm along the planned hand path
 /// `trajectory` (`(ticks, 3)`, m), from rest at its first point's inverse
 /// kinematics inside the joints' travel.
@@ -323,11 +294,7 @@ fn run_admittance<'py>(
             "starts where no elbow branch lies inside the joints' travel",
         )
     })?;
-    let mut reference = PlannedPath {
-        points,
-        ts: control.ts(),
-        tick: 0,
-    };
+    let mut reference = Sampled::new(&points, control.ts()).map_err(KernelError)?;
     run_arm_loop(py, arm, loop_, &mut reference, first, start, run)
 }
 

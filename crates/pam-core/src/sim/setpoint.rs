@@ -14,7 +14,7 @@
 use crate::error::{finite, non_negative, positive, Error};
 use crate::real::{Finite, Real};
 use crate::sim::trace::{Row, Signal};
-use nalgebra::SVector;
+use nalgebra::{SVector, Vector3};
 
 /// A source of set-points, one per control tick: what a simulation feeds
 /// its loop.
@@ -311,47 +311,50 @@ impl<T: Real, const N: usize, const K: usize> Reference<T> for JointTrajectory<T
     }
 }
 
-/// A joint-space reference sampled beforehand, one [`JointTarget`] per
-/// tick, over a caller-owned slice (e.g. joint references from inverse
-/// kinematics of a task-space path). After the last sample the last
-/// position holds at rest.
+/// A value a [`Sampled`] reference holds, one per tick.
+pub trait Sample<T>: Copy + Finite {
+    /// The trace signals of one value.
+    const SIGNALS: &'static [Signal];
+    /// What holds after the last sample: the same place, at rest.
+    fn at_rest(&self) -> Self;
+    /// Writes the value into a trace row.
+    fn record(&self, row: &mut Row<'_, T>);
+}
+
+/// A reference sampled beforehand, one value per tick, over a caller-owned
+/// slice (e.g. joint references from inverse kinematics of a task-space
+/// path, or the task-space path itself). After the last sample its value
+/// holds at rest ([`Sample::at_rest`]).
 #[derive(Copy, Clone, Debug)]
-pub struct SampledTrajectory<'a, T, const N: usize> {
-    samples: &'a [JointTarget<T, N>],
+pub struct Sampled<'a, T, V> {
+    samples: &'a [V],
+    rest: V,
     ts: T,
     tick: usize,
 }
 
-impl<'a, T: Real, const N: usize> SampledTrajectory<'a, T, N> {
+/// A joint-space reference sampled beforehand, one [`JointTarget`] a tick.
+pub type SampledTrajectory<'a, T, const N: usize> = Sampled<'a, T, JointTarget<T, N>>;
+
+impl<'a, T: Real, V: Sample<T>> Sampled<'a, T, V> {
     /// The samples `samples`, one every `ts` seconds; at least one, all
     /// finite.
-    pub fn new(samples: &'a [JointTarget<T, N>], ts: T) -> Result<Self, Error> {
-        if samples.is_empty() {
-            return Err(Error::BufferLength("samples"));
-        }
+    pub fn new(samples: &'a [V], ts: T) -> Result<Self, Error> {
+        let last = samples.last().ok_or(Error::BufferLength("samples"))?;
         if !samples.iter().all(Finite::all_finite) {
             return Err(Error::NonFinite("samples"));
         }
         Ok(Self {
             samples,
+            rest: last.at_rest(),
             ts: positive("ts", ts)?,
             tick: 0,
         })
     }
 
     /// The reference at tick `k`.
-    pub fn at_tick(&self, k: usize) -> JointTarget<T, N> {
-        match self.samples.get(k) {
-            Some(s) => *s,
-            None => {
-                let rest = SVector::zeros();
-                JointTarget {
-                    position: self.samples.last().map_or(rest, |s| s.position),
-                    velocity: rest,
-                    acceleration: rest,
-                }
-            }
-        }
+    pub fn at_tick(&self, k: usize) -> V {
+        self.samples.get(k).copied().unwrap_or(self.rest)
     }
 
     /// Back to the first sample.
@@ -360,19 +363,44 @@ impl<'a, T: Real, const N: usize> SampledTrajectory<'a, T, N> {
     }
 }
 
-impl<T: Real, const N: usize> Reference<T> for SampledTrajectory<'_, T, N> {
-    type Value = JointTarget<T, N>;
-    const SIGNALS: &'static [Signal] = JointTrajectory::<T, N, 1>::SIGNALS;
+impl<T: Real, V: Sample<T>> Reference<T> for Sampled<'_, T, V> {
+    type Value = V;
+    const SIGNALS: &'static [Signal] = V::SIGNALS;
     fn ts(&self) -> T {
         self.ts
     }
-    fn next_value(&mut self) -> JointTarget<T, N> {
+    fn next_value(&mut self) -> V {
         let value = self.at_tick(self.tick);
         self.tick = self.tick.saturating_add(1);
         value
     }
-    fn record(value: &JointTarget<T, N>, row: &mut Row<'_, T>) {
-        JointTrajectory::<T, N, 1>::record(value, row);
+    fn record(value: &V, row: &mut Row<'_, T>) {
+        value.record(row);
+    }
+}
+
+impl<T: Real, const N: usize> Sample<T> for JointTarget<T, N> {
+    const SIGNALS: &'static [Signal] = JointTrajectory::<T, N, 1>::SIGNALS;
+    fn at_rest(&self) -> Self {
+        Self {
+            position: self.position,
+            velocity: SVector::zeros(),
+            acceleration: SVector::zeros(),
+        }
+    }
+    fn record(&self, row: &mut Row<'_, T>) {
+        JointTrajectory::<T, N, 1>::record(self, row);
+    }
+}
+
+/// A planned tool position (base frame, m): seed 001's Fig. 10 input.
+impl<T: Real> Sample<T> for Vector3<T> {
+    const SIGNALS: &'static [Signal] = &[Signal::vector("planned_position", 3)];
+    fn at_rest(&self) -> Self {
+        *self
+    }
+    fn record(&self, row: &mut Row<'_, T>) {
+        row.extend(self.iter().copied());
     }
 }
 

@@ -39,7 +39,7 @@ use crate::dynamics::SerialChain;
 use crate::error::Error;
 use crate::pipeline::{ArmCommand, ArmMeasurements, Stage, MAX_FORCE_SENSORS};
 use crate::real::{Finite, Real};
-use crate::sim::setpoint::Reference;
+use crate::sim::setpoint::{Sample, Sampled};
 use crate::sim::trace::{Row, Signal};
 use crate::task::impedance::{Selection, TaskImpedance, TaskState};
 use crate::task::kinematics::{tool_pose, TaskAxes};
@@ -232,66 +232,25 @@ impl<T: Real, const N: usize> Stage<T, ArmMeasurements<T, N>> for HybridTaskStag
     }
 }
 
-/// A sampled [`HybridTarget`] path, one target a tick (the last one held
-/// at rest after the end), for the simulator.
-#[derive(Copy, Clone, Debug)]
-pub struct HybridPath<'a, T, const N: usize> {
-    samples: &'a [HybridTarget<T, N>],
-    ts: T,
-    tick: usize,
-}
+/// A sampled [`HybridTarget`] path, one target a tick (the last position
+/// held at rest after the end), for the simulator.
+pub type HybridPath<'a, T, const N: usize> = Sampled<'a, T, HybridTarget<T, N>>;
 
-impl<'a, T: Real, const N: usize> HybridPath<'a, T, N> {
-    /// `samples` one every `ts` seconds: at least one, all finite.
-    pub fn new(samples: &'a [HybridTarget<T, N>], ts: T) -> Result<Self, Error> {
-        if samples.is_empty() {
-            return Err(Error::BufferLength("samples"));
-        }
-        if !samples.iter().all(Finite::all_finite) {
-            return Err(Error::NonFinite("samples"));
-        }
-        Ok(Self {
-            samples,
-            ts: crate::error::positive("ts", ts)?,
-            tick: 0,
-        })
-    }
-
-    /// The target at tick `k`.
-    pub fn at_tick(&self, k: usize) -> HybridTarget<T, N> {
-        match (self.samples.get(k), self.samples.last()) {
-            (Some(s), _) => *s,
-            (None, Some(last)) => HybridTarget {
-                velocity: SVector::zeros(),
-                ..*last
-            },
-            (None, None) => HybridTarget {
-                position: SVector::zeros(),
-                velocity: SVector::zeros(),
-                force: SVector::zeros(),
-            },
-        }
-    }
-}
-
-impl<T: Real, const N: usize> Reference<T> for HybridPath<'_, T, N> {
-    type Value = HybridTarget<T, N>;
+impl<T: Real, const N: usize> Sample<T> for HybridTarget<T, N> {
     const SIGNALS: &'static [Signal] = &[
         Signal::per_joint("task_position_demand", N),
         Signal::per_joint("task_velocity_demand", N),
         Signal::per_joint("task_force_demand", N),
     ];
-    fn ts(&self) -> T {
-        self.ts
+    fn at_rest(&self) -> Self {
+        Self {
+            velocity: SVector::zeros(),
+            ..*self
+        }
     }
-    fn next_value(&mut self) -> HybridTarget<T, N> {
-        let out = self.at_tick(self.tick);
-        self.tick = self.tick.saturating_add(1);
-        out
-    }
-    fn record(value: &HybridTarget<T, N>, row: &mut Row<'_, T>) {
-        row.extend(value.position.iter().copied());
-        row.extend(value.velocity.iter().copied());
-        row.extend(value.force.iter().copied());
+    fn record(&self, row: &mut Row<'_, T>) {
+        row.extend(self.position.iter().copied());
+        row.extend(self.velocity.iter().copied());
+        row.extend(self.force.iter().copied());
     }
 }
