@@ -537,7 +537,7 @@ size_t pam_arm7_align(void);
 /* rk4_step. Not firmware; here so C harnesses can close the arm loop   */
 /* on the same physics as the host simulator.                           */
 
-#define PAM_ARM7_PLANT_SIZE 6144
+#define PAM_ARM7_PLANT_SIZE 8192
 #define PAM_ARM7_PLANT_ALIGN 8
 /* An arm state: 6 x 7 floats, column-major, one column per joint:
  * muscle joint [q (rad), q' (rad/s), p_up, p_down (ABSOLUTE Pa),

@@ -31,7 +31,7 @@ use crate::{
 };
 
 /// `sizeof(PamArm7Plant)` as the C header spells it (`PAM_ARM7_PLANT_SIZE`).
-pub const PAM_ARM7_PLANT_SIZE: usize = 6144;
+pub const PAM_ARM7_PLANT_SIZE: usize = 8192;
 /// `_Alignof(PamArm7Plant)` as the C header spells it (`PAM_ARM7_PLANT_ALIGN`).
 pub const PAM_ARM7_PLANT_ALIGN: usize = 8;
 /// Floats in an arm state, 6 per joint (`PAM_ARM7_STATES`).

@@ -136,7 +136,7 @@ fn bodies() -> [[Option<Body>; 2]; SEED004_JOINTS] {
             m,
             [0.0, 0.0, -(start + 0.5 * length)],
             down,
-            length / 12f64.sqrt(),
+            length / nalgebra::ComplexField::sqrt(12f64),
             EXO_POINT_GYRATION,
         ))
     };
