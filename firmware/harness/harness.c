@@ -2667,14 +2667,20 @@ static void check_adaptive(void) {
 }
 
 /* ------------------------------------------------------------------ */
-/* Seed 004's task-space PID (pam_task7_*). The plant is a stand-in     */
-/* written here, a 7-joint chain whose joints move at q' = tau / d (no  */
-/* inertia, no gravity: the loop runs without gravity compensation):    */
-/* the law's sign and convergence, not the arm's dynamics, are checked. */
+/* Seed 004's task-space PID (pam_task7_*) on the EXO-UL7, the tool its */
+/* handle. The plant is a stand-in written here, the chain's joints     */
+/* moving at q' = tau / d (no inertia, no gravity: the loop runs        */
+/* without gravity compensation): the law's sign and convergence, not   */
+/* the arm's dynamics, are checked.                                     */
 
 static const float TASK_TS = 0.001f;
 static const double TASK_DAMPING = 1.0; /* N m s/rad */
-static const double TASK_POSE_DEG[PAM_TASK7_JOINTS] = {20, 40, -30, 60, 20, -40, 10};
+/* Shoulder flexed 30 deg, abducted 20, rotated 10; elbow at 90 deg;    */
+/* the wrist pronated 20, flexed -20, deviated 10: inside a human arm's */
+/* ranges, away from the straight elbow's singularity.                  */
+static const double TASK_POSE_DEG[PAM_TASK7_JOINTS] = {30, 20, 10, 90, 20, -20, 10};
+/* The EXO-UL7's motor limits (SEED004_TORQUE_LIMIT, N m). */
+static const float TASK_TORQUE_LIMIT[PAM_TASK7_JOINTS] = {60, 60, 60, 30, 10, 10, 10};
 static const double TASK_STEP_M = 0.02; /* along x */
 enum { TASK_TICKS = 3000 };             /* 3 s */
 
@@ -2687,9 +2693,9 @@ static void task_options(PamTask7Options *o) {
     for (int k = 0; k < PAM_TASK7_JOINTS; k++) {
         o->kp[k] = k < 3 ? 400.0f : k < 6 ? 50.0f : 5.0f;
         o->kd[k] = k < 3 ? 0.5f : k < 6 ? 0.05f : 0.0f;
-        o->torque_limit_nm[k] = 50.0f;
+        o->torque_limit_nm[k] = TASK_TORQUE_LIMIT[k];
     }
-    o->null_vector[2] = 0.1f; /* the upper arm's rotation, as seed 004's b */
+    o->null_vector[2] = 1.0f; /* J3, the elbow's swivel: seed 004's b (SEED004_NULL_VECTOR) */
 }
 
 static void task_reading(const double q[PAM_TASK7_JOINTS], PamArm7Reading *r) {
@@ -2803,7 +2809,7 @@ static void check_task7(void) {
              pam_task7_holding(&t) == 0;
         task_ticks++;
         for (int k = 0; k < PAM_TASK7_JOINTS; k++) {
-            ok = ok && isfinite(cmd.motor_torque_nm[k]) && fabsf(cmd.motor_torque_nm[k]) <= 50.0f;
+            ok = ok && isfinite(cmd.motor_torque_nm[k]) && fabsf(cmd.motor_torque_nm[k]) <= TASK_TORQUE_LIMIT[k];
             valves = valves && cmd.valve_up_v[k] == 0.0f && cmd.valve_down_v[k] == 0.0f;
             if (n == 0) first += (double)cmd.motor_torque_nm[k] * cmd.motor_torque_nm[k];
             q[k] += TASK_TS * cmd.motor_torque_nm[k] / TASK_DAMPING;
@@ -2821,10 +2827,15 @@ static void check_task7(void) {
     CHECK(ok && valves && sqrt(first) > 1.0 && err < 1e-4 && turn < 1e-3,
           "task7 step toward the reference: error %.2e m, orientation %.2e rad", err, turn);
 
-    /* The arm stretched up (every z axis on one line) is singular: the
-     * loop holds its last command (zero after a reset), without a fault. */
-    double zero[PAM_TASK7_JOINTS] = {0};
-    task_reading(zero, &reading);
+    /* The arm hanging straight, the wrist flexed 90 deg, is singular
+     * twice over (the straight elbow: the handle cannot move along the
+     * arm; J5 and J7 on one line): the loop holds its last command (zero
+     * after a reset), without a fault. (At a singular pose the f32 Gram
+     * matrix J1 J1^T keeps pivots of rounding size, and their sign decides
+     * whether the Cholesky refuses it: with the elbow straight alone,
+     * q = 0, it does not; at this pose it does.) */
+    double singular[PAM_TASK7_JOINTS] = {0, 0, 0, 0, 0, rad(90), 0};
+    task_reading(singular, &reading);
     CHECK(pam_task7_reset(&t) == PAM_OK &&
               pam_task7_step(&t, &target, &reading, &cmd) == PAM_OK &&
               pam_task7_holding(&t) == 1 && task_torques_zero(&cmd),

@@ -12,7 +12,7 @@
  *   pam_rst_*         the RST pole-placement controller (seeds 001, 002),
  *   pam_rls_*         on-line ARX identification (UD recursive least squares),
  *   pam_adaptive_*    seed 002's adaptive pole-placement loop,
- *   pam_task7_*       seed 004's task-space PID on a 7-joint chain.
+ *   pam_task7_*       seed 004's task-space PID on the EXO-UL7.
  *
  * Units are SI: rad, Pa (gauge), s, N, N*m; valve commands in V (0..10,
  * 5 = closed).
@@ -604,13 +604,14 @@ size_t pam_arm7_plant_align(void);
 
 /* ------------------------------------------------------------------ */
 /* Seed 004's task-space PID (Yu, Rosen, Li, section IV, eq. 17-19, 25) */
-/* on a 7-joint torque-driven chain: u = J^T u_x, J the tool's six task */
+/* on the 7-joint EXO-UL7: u = J^T u_x, J the tool's six task          */
 /* rows over one augmented row h' = ((1 - J1^T (J1 J1^T)^-1 J1) b)^T    */
 /* (eq. 3-4), u_x a PID per row (derivative on the measurement, the     */
 /* velocity J q' from the angles' backward difference), optionally plus */
-/* g^_x = J^-T g^(q) from the chain's model. The chain is seed 003's    */
-/* 7-axis arm (tool: the flange centre, 0.07 m out on link 7), every    */
-/* joint driven as a torque motor. Readings and command are the arm's   */
+/* g^_x = J^-T g^(q) from the chain's model. The chain is seed 004's    */
+/* EXO-UL7 with its wearer's arm (pam-core presets::seed004, modified   */
+/* DH, a right arm hanging straight down at q = 0); the tool is its     */
+/* handle, force site 0 on link 7. Readings and command are the arm's   */
 /* structs: pressures 0; valves and references 0 out, motor_torque_nm.  */
 
 #define PAM_TASK7_JOINTS 7
@@ -643,8 +644,9 @@ typedef struct PamTask7Options {
     float ki[PAM_TASK7_JOINTS];
     float kd[PAM_TASK7_JOINTS]; /* on the measurement (eq. 19) */
     float derivative_filter_s;  /* the derivative's filter (s), >= 0; 0: none */
-    float null_vector[PAM_TASK7_JOINTS];     /* b of eq. (4) */
-    float torque_limit_nm[PAM_TASK7_JOINTS]; /* per joint, finite and > 0 */
+    float null_vector[PAM_TASK7_JOINTS];     /* b of eq. (4); seed 004: J3, {0, 0, 1, 0, 0, 0, 0} */
+    float torque_limit_nm[PAM_TASK7_JOINTS]; /* per joint, finite and > 0; the EXO-UL7's
+                                              * motors: {60, 60, 60, 30, 10, 10, 10} */
     int32_t gravity;           /* 1: eq. (25)'s gravity compensation; 0: none */
 } PamTask7Options;
 

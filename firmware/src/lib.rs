@@ -23,7 +23,7 @@
 //!   (`pam_rls_*`).
 //! * [`adaptive`]: seed 002's adaptive pole-placement loop
 //!   (`pam_adaptive_*`).
-//! * [`task`]: seed 004's task-space PID on a 7-joint torque-driven chain
+//! * [`task`]: seed 004's task-space PID on the EXO-UL7
 //!   (`pam_task7_*`).
 //!
 //! What building and linking this crate proves:

@@ -1,29 +1,27 @@
 //! Seed 004's task-space PID (Yu, Rosen, Li, *PID admittance control for
-//! an upper limb exoskeleton*, section IV, eq. 17-19, 25; eq. 3-4) on a
-//! 7-joint torque-driven chain behind `pam_task7_*`: pam-core's
-//! `TaskPidStage<f32, 7>` (the tool's six task rows plus one augmented
-//! row, `u = J^T u_x`, optional gravity compensation `g^_x = J^-T g^(q)`)
-//! in a `ControlLoop` behind its safety gate, stored inline in
-//! [`PamTask7`], which the C caller allocates.
+//! an upper limb exoskeleton*, section IV, eq. 17-19, 25; eq. 3-4) on the
+//! EXO-UL7 behind `pam_task7_*`: pam-core's `TaskPidStage<f32, 7>` (the
+//! tool's six task rows plus one augmented row, `u = J^T u_x`, optional
+//! gravity compensation `g^_x = J^-T g^(q)`) in a `ControlLoop` behind its
+//! safety gate, stored inline in [`PamTask7`], which the C caller
+//! allocates.
 //!
-//! The chain and tool come from [`task_chain`] alone: today seed 003's
-//! 7-axis chain (`presets::seed003`) with its flange as the tool, driven as
-//! if every joint were a torque motor; seed 004's EXO-UL7 will replace it
-//! there. The readings and the command are the arm's ABI structs
-//! ([`PamArm7Reading`], [`PamArm7Command`]): pressures zero, valves 0 V,
-//! the torques in `motor_torque_nm`.
+//! The chain and tool come from [`task_chain`] alone: seed 004's EXO-UL7
+//! (`presets::seed004`, the wearer's arm included) with its handle (force
+//! site 0, the grip on link 7) as the tool. The readings and the command
+//! are the arm's ABI structs ([`PamArm7Reading`], [`PamArm7Command`]):
+//! pressures zero, valves 0 V, the torques in `motor_torque_nm`.
 
 use core::mem::{align_of, size_of};
 
-use nalgebra::{SVector, Vector3};
+use nalgebra::SVector;
 use pam_core::control::joint::ToolPoint;
 use pam_core::control::pid::{DerivativeOn, PidConfig};
 use pam_core::dynamics::SerialChain;
 use pam_core::pipeline::{ArmCommand, ArmMeasurements, ControlLoop, Loop};
-use pam_core::presets::seed003::{seed003_chain, SEED003_TOOL};
+use pam_core::presets::seed004::seed004_arm;
 use pam_core::task::kinematics::{tool_pose, TaskAxes};
 use pam_core::task::pid_stage::TaskPidStage;
-use pam_core::Real;
 
 use crate::arm::{PamArm7Command, PamArm7Reading};
 use crate::{
@@ -58,13 +56,22 @@ const _: () = assert!(size_of::<PamTask7Options>() == 38 * 4);
 const _: () = assert!(align_of::<PamTask7Options>() == 4);
 
 /// The chain the loop controls and its tool: the one place that names
-/// them (seed 003's 7-axis chain and flange until seed 004's EXO-UL7).
+/// them. Seed 004's EXO-UL7 and its handle, taken from the preset's arm
+/// (`seed004_arm`'s site 0), so that the tool is where the plant's handle
+/// sensor is.
 fn task_chain() -> Result<(SerialChain<f32, PAM_TASK7_JOINTS>, ToolPoint<f32>), pam_core::Error> {
+    let arm = seed004_arm::<f32>()?;
+    let handle = arm
+        .sites()
+        .first()
+        .copied()
+        .flatten()
+        .ok_or(pam_core::Error::OutOfRange("site"))?;
     let tool = ToolPoint {
-        link: PAM_TASK7_JOINTS - 1,
-        point: Vector3::from(SEED003_TOOL).map(f32::lit),
+        link: handle.link,
+        point: handle.point,
     };
-    Ok((seed003_chain()?, tool))
+    Ok((*arm.chain(), tool))
 }
 
 /// Storage for one task-space loop, allocated by the caller; opaque to C.
@@ -144,9 +151,11 @@ pub struct PamTask7Options {
     pub kd: [f32; PAM_TASK7_JOINTS],
     /// The derivative's filter time constant (s), not negative; 0: none.
     pub derivative_filter_s: f32,
-    /// The null-space vector `b` of eq. (4) (one per joint).
+    /// The null-space vector `b` of eq. (4) (one per joint; seed 004's
+    /// preset: J3, the elbow's swivel, `SEED004_NULL_VECTOR`).
     pub null_vector: [f32; PAM_TASK7_JOINTS],
-    /// Each joint's torque limit (N m), finite and positive.
+    /// Each joint's torque limit (N m), finite and positive (the EXO-UL7's
+    /// motors: 60, 60, 60, 30, 10, 10, 10, `SEED004_TORQUE_LIMIT`).
     pub torque_limit_nm: [f32; PAM_TASK7_JOINTS],
     /// 1: eq. (25)'s gravity compensation from the chain's model; 0: none.
     pub gravity: i32,
