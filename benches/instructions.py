@@ -13,8 +13,9 @@ one counting method of the benches). Release profile, x86-64, f64 and f32.
 The rows: ``crates/pam-core/examples/tick_calls.rs`` for the seed 000
 ticks (cascade; hybrid in free motion and in contact; impedance), their
 floors (``crates/pam-core/examples/floors/``), seed 002's adaptive sample
-(high and minimum order), one simulated second of the flagship, and
-seed 004's task-space PID tick and admittance tick on the 7-joint chain
+(high and minimum order), one simulated second of the flagship, and on
+seed 004's EXO-UL7 the task-space PID tick, the front end's tick
+(``PidAdmittanceStage``) and the whole ``PidAdmittanceLoop``'s tick
 (``benches/task7.rs``);
 ``crates/pam-core/examples/arm_calls.rs`` for the seed 003 arm's ticks.
 Before counting, ``tick_calls check`` runs each floor beside its loop on
@@ -59,6 +60,7 @@ OTHERS = [
     ("flagship_second", "second", 1),
     ("task_pid7", "tick", 20_000),
     ("admittance7", "tick", 20_000),
+    ("admittance_loop7", "tick", 20_000),
 ]
 #: The seed 003 arm's rows (arm_calls function, calls per count).
 ARM = [

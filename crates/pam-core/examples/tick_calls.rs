@@ -13,10 +13,12 @@
 //! loop, high- and minimum-order design, every sample redesigning),
 //! `redesign` (one high-order `RstLaw::from_design` alone, from the models
 //! the recorded run estimated) and `flagship_second` (one simulated second of seed 000 Fig. 8 with the
-//! cascade, RK4 at 0.1 ms); `task_pid7` (one tick of seed 004's task-space
-//! PID loop on the 7-joint chain) and `admittance7` (one admittance tick:
-//! three sensors fused, six PID admittance axes), replaying 1 s of their
-//! recording (`benches/task7.rs`). The replays are the criterion benches' own
+//! cascade, RK4 at 0.1 ms); on seed 004's EXO-UL7, `task_pid7` (one tick
+//! of the task-space PID loop), `admittance7` (one tick of seed 004's front
+//! end, `PidAdmittanceStage`: three sensors fused, six PID admittance rows,
+//! the reference) and `admittance_loop7` (one tick of the whole
+//! `PidAdmittanceLoop`: the front end and the task PID behind the gate),
+//! each replaying 1 s of its recording (`benches/task7.rs`). The replays are the criterion benches' own
 //! (`benches/seed000_runs.rs`, `benches/seed002_runs.rs`); each checks the
 //! loop's mode on a copy before counting and its fault status after.
 //!
@@ -37,7 +39,7 @@ use pam_core::control::cascade::CascadeConfig;
 use pam_core::control::hybrid::Mode;
 use pam_core::control::rst::{DesignOrder, RstLaw};
 use pam_core::linear::poly::Poly;
-use pam_core::pipeline::{Actuation, Fault, Loop, Measurements, Readings};
+use pam_core::pipeline::{Actuation, Fault, Loop, Measurements, Readings, Stage};
 use pam_core::presets::seed002::SEED002_TD;
 use pam_core::Real;
 
@@ -270,16 +272,37 @@ fn task_pid7<T: Real>(n: usize) -> f64 {
     black_box(sum)
 }
 
-/// `n` admittance ticks on the same recording's readings; a checksum of
-/// the reference offsets.
+/// `n` ticks of seed 004's front end replaying the admittance loop's 1 s
+/// recording; a checksum of the references.
 fn admittance7<T: Real>(n: usize) -> f64 {
-    let inputs = task7_inputs::<T>(1000);
-    let mut admittance = black_box(Admittance7::<T>::new());
+    let inputs = admittance7_inputs::<T>(1000);
+    let mut front = black_box(admittance7_stage::<T>());
     let mut sum = 0.0;
-    for (_, m) in inputs.iter().cycle().take(n) {
-        sum += admittance.tick(black_box(m)).sum().as_f64();
+    for (p, m) in inputs.iter().cycle().take(n) {
+        sum += front.step(black_box(*p), black_box(m)).sum().as_f64();
     }
-    assert!(sum.is_finite(), "the admittance gave a non-finite offset");
+    assert!(sum.is_finite(), "the front end gave a non-finite reference");
+    black_box(sum)
+}
+
+/// `n` ticks of the whole admittance loop replaying the same recording; a
+/// checksum of the torques.
+fn admittance_loop7<T: Real>(n: usize) -> f64 {
+    let inputs = admittance7_inputs::<T>(1000);
+    let mut control = black_box(admittance7_loop::<T>());
+    let mut sum = 0.0;
+    for (p, m) in inputs.iter().cycle().take(n) {
+        sum += control
+            .tick(black_box(*p), black_box(m))
+            .motor_torque
+            .sum()
+            .as_f64();
+    }
+    assert_eq!(control.fault(), None, "the replayed loop faulted");
+    assert!(
+        !control.stages().second().holding(),
+        "the replayed loop held"
+    );
     black_box(sum)
 }
 
@@ -300,6 +323,7 @@ fn row<T: Real>(name: &str, n: usize) -> Option<f64> {
         "flagship_second" => flagship_seconds::<T>(n),
         "task_pid7" => task_pid7::<T>(n),
         "admittance7" => admittance7::<T>(n),
+        "admittance_loop7" => admittance_loop7::<T>(n),
         _ => return None,
     })
 }
