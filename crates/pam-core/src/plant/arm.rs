@@ -85,6 +85,23 @@ pub struct ArmJoint<T> {
     pub limits: LimitStops<T>,
 }
 
+impl<T: Real> ArmJoint<T> {
+    /// No actuator, no friction, stops at +/-1 rad: what an array of joints
+    /// holds before a preset fills in each joint.
+    pub fn blank() -> Self {
+        Self {
+            actuator: JointActuator::Passive,
+            friction: T::zero(),
+            limits: LimitStops {
+                min: -T::one(),
+                max: T::one(),
+                stiffness: T::one(),
+                damping: T::zero(),
+            },
+        }
+    }
+}
+
 /// Where a 6-axis force/torque sensor sits: a point on a link (link frame,
 /// m). The sensor reads the wrench the environment applies there.
 #[derive(Copy, Clone, Debug, PartialEq)]

@@ -237,16 +237,7 @@ pub fn seed001_arm<T: Real>() -> Result<Arm<T, SEED001_ARM_JOINTS>, Error> {
     ];
     let frictions = [T::lit(SEED001_JOINT2_FRICTION), joint3.damping];
     let (pe, k, null, lag) = SEED001_REGULATORS;
-    let mut joints = [ArmJoint {
-        actuator: JointActuator::Passive,
-        friction: T::zero(),
-        limits: LimitStops {
-            min: -T::one(),
-            max: T::one(),
-            stiffness: T::one(),
-            damping: T::zero(),
-        },
-    }; SEED001_ARM_JOINTS];
+    let mut joints = [ArmJoint::blank(); SEED001_ARM_JOINTS];
     for (((j, geometry), friction), (lo, hi)) in joints
         .iter_mut()
         .zip(geometries)

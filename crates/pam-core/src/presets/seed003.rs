@@ -193,16 +193,7 @@ pub fn seed003_motor<T: Real>(torque_limit: f64) -> Result<MotorJoint<T>, Error>
 /// the ends of each joint's travel, and a force/torque sensor at the tool
 /// (site 0).
 pub fn seed003_arm<T: Real>() -> Result<Arm<T, SEED003_JOINTS>, Error> {
-    let mut joints = [ArmJoint {
-        actuator: JointActuator::Passive,
-        friction: T::zero(),
-        limits: LimitStops {
-            min: -T::one(),
-            max: T::one(),
-            stiffness: T::one(),
-            damping: T::zero(),
-        },
-    }; SEED003_JOINTS];
+    let mut joints = [ArmJoint::blank(); SEED003_JOINTS];
     for ((j, drive), friction) in joints.iter_mut().zip(SEED003_DRIVES).zip(SEED003_FRICTION) {
         let (actuator, travel) = match drive {
             Seed003Drive::Muscle(l0, r) => {

@@ -238,16 +238,7 @@ pub const SEED004_SITES: [(usize, f64); MAX_FORCE_SENSORS] = [
 /// force/torque sensor sites of [`SEED004_SITES`].
 pub fn seed004_arm<T: Real>() -> Result<Arm<T, SEED004_JOINTS>, Error> {
     let chain = seed004_chain::<T>()?;
-    let mut joints = [ArmJoint {
-        actuator: JointActuator::Passive,
-        friction: T::zero(),
-        limits: LimitStops {
-            min: -T::one(),
-            max: T::one(),
-            stiffness: T::one(),
-            damping: T::zero(),
-        },
-    }; SEED004_JOINTS];
+    let mut joints = [ArmJoint::blank(); SEED004_JOINTS];
     for ((j, &(lo, hi)), &limit) in joints
         .iter_mut()
         .zip(SEED004_RANGE_DEG.iter())
