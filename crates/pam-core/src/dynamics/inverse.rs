@@ -4,6 +4,7 @@
 //! (Featherstone sec. 5.3 and 6.1).
 
 use super::chain::{ExternalWrench, SerialChain};
+use super::kinematics::JointFrames;
 use super::spatial::{cross_ez, Force, Motion, Transform};
 use crate::error::Error;
 use crate::real::Real;
@@ -157,7 +158,13 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
     /// forward pass only carries the base's acceleration `-g` outwards and
     /// `f_i = I_i a_i`.
     pub fn gravity_torques(&self, q: &SVector<T, N>) -> SVector<T, N> {
-        let links = self.transforms(q);
+        self.gravity_torques_at(&self.joint_frames(q))
+    }
+
+    /// [`gravity_torques`](Self::gravity_torques) on joint frames already
+    /// taken ([`joint_frames`](Self::joint_frames)), bit for bit the same.
+    pub fn gravity_torques_at(&self, frames: &JointFrames<T, N>) -> SVector<T, N> {
+        let links = frames.links();
         let mut forces = [Force::zero(); N];
         let mut a = Motion {
             ang: Vector3::zeros(),
@@ -168,7 +175,7 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
             a.lin = super::spatial::tr_mul(&t.rot, &a.lin);
             *f = b.inertia.mul_motion(&a);
         }
-        self.backward_pass(&links, &forces)
+        self.backward_pass(links, &forces)
     }
 
     /// Coriolis and centrifugal torques `C(q, qd) qd`: the RNEA at

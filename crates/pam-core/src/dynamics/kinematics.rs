@@ -50,6 +50,21 @@ pub struct IkSolution<T, const N: usize> {
     pub iterations: usize,
 }
 
+/// The joint transforms `K_i` relative to `K_{i-1}` of a chain at one
+/// joint vector ([`SerialChain::joint_frames`]): computed once, read by
+/// every quantity at those angles.
+#[derive(Copy, Clone, Debug)]
+pub struct JointFrames<T, const N: usize> {
+    links: [Transform<T>; N],
+}
+
+impl<T, const N: usize> JointFrames<T, N> {
+    /// The transforms, for the recursions in this module's siblings.
+    pub(crate) fn links(&self) -> &[Transform<T>; N] {
+        &self.links
+    }
+}
+
 impl<T: Real, const N: usize> SerialChain<T, N> {
     /// Base-frame pose of every link frame (Siciliano eq. 2.50: the product
     /// of the joints' placements and motions), composed on unit
@@ -114,30 +129,51 @@ impl<T: Real, const N: usize> SerialChain<T, N> {
     /// Geometric Jacobian of a point fixed on `link` (link-frame
     /// coordinates): rows 0..3 linear velocity of the point, rows 3..6
     /// angular velocity of the link, both in base-frame axes; columns of
-    /// joints after `link` are zero.
-    ///
-    /// Siciliano eq. 3.30: column `j` is `(z_j x (p - o_j), z_j)` for a
-    /// revolute joint and `(z_j, 0)` for a prismatic one, `z_j` the joint
-    /// axis and `o_j` a point on it, in the base frame. One pass composes
-    /// the joint frames (one sincos and two 3x3 products per joint) and
-    /// parks `z_j` and `o_j` in the column; a second pass over the columns
-    /// forms the cross products once the point is known.
+    /// joints after `link` are zero. [`jacobian_at`](Self::jacobian_at) on
+    /// the joint frames at `q`.
     pub fn jacobian(
         &self,
         q: &SVector<T, N>,
         link: usize,
         point: &Vector3<T>,
     ) -> Result<SMatrix<T, 6, N>, Error> {
+        self.jacobian_at(&self.joint_frames(q), link, point)
+    }
+
+    /// The joint transforms at `q` (one sincos per revolute joint), taken
+    /// once per tick so that the Jacobian and the gravity torques at the
+    /// same angles share them ([`jacobian_at`](Self::jacobian_at),
+    /// [`gravity_torques_at`](Self::gravity_torques_at)).
+    pub fn joint_frames(&self, q: &SVector<T, N>) -> JointFrames<T, N> {
+        JointFrames {
+            links: self.transforms(q),
+        }
+    }
+
+    /// [`jacobian`](Self::jacobian) from joint frames already taken
+    /// ([`joint_frames`](Self::joint_frames)), bit for bit the same.
+    ///
+    /// Siciliano eq. 3.30: column `j` is `(z_j x (p - o_j), z_j)` for a
+    /// revolute joint and `(z_j, 0)` for a prismatic one, `z_j` the joint
+    /// axis and `o_j` a point on it, in the base frame (m, dimensionless).
+    /// One pass composes the joint frames (two 3x3 products per joint) and
+    /// parks `z_j` and `o_j` in the column; a second pass over the columns
+    /// forms the cross products once the point is known.
+    pub fn jacobian_at(
+        &self,
+        frames: &JointFrames<T, N>,
+        link: usize,
+        point: &Vector3<T>,
+    ) -> Result<SMatrix<T, 6, N>, Error> {
         Self::check_link(link)?;
         let mut jac = SMatrix::<T, 6, N>::zeros();
         let mut pose = Transform::identity();
-        for ((mut col, b), &qi) in jac
+        for (mut col, t) in jac
             .column_iter_mut()
-            .zip(self.bodies.iter())
-            .zip(q.as_slice().iter())
+            .zip(frames.links.iter())
             .take(link + 1)
         {
-            pose = pose.then(&b.joint_transform(qi));
+            pose = pose.then(t);
             col.fixed_rows_mut::<3>(0).copy_from(&pose.trans);
             col.fixed_rows_mut::<3>(3).copy_from(&pose.rot.column(2));
         }

@@ -33,7 +33,7 @@
 mod chain;
 mod inverse;
 mod kinematics;
-pub use kinematics::{IkConfig, IkSolution};
+pub use kinematics::{IkConfig, IkSolution, JointFrames};
 mod mass;
 mod spatial;
 #[cfg(test)]

@@ -1045,3 +1045,70 @@ fn rotation_to_a_nearly_vertical_axis_is_unit() {
         assert!((q * Vector3::z() - a).norm() < 4.0 * f64::EPSILON, "{a:?}");
     }
 }
+
+/// The Jacobian as composed before the joint frames were shared: each
+/// joint's transform taken inside the sweep (Siciliano eq. 3.30). Kept as
+/// the reference the shared-frame Jacobian must match bit for bit.
+fn jacobian_swept<const N: usize>(
+    chain: &SerialChain<f64, N>,
+    q: &SVector<f64, N>,
+    link: usize,
+    point: &Vector3<f64>,
+) -> SMatrix<f64, 6, N> {
+    let mut jac = SMatrix::<f64, 6, N>::zeros();
+    let mut pose = spatial::Transform::identity();
+    for ((mut col, b), &qi) in jac
+        .column_iter_mut()
+        .zip(chain.bodies.iter())
+        .zip(q.iter())
+        .take(link + 1)
+    {
+        pose = pose.then(&b.joint_transform(qi));
+        col.fixed_rows_mut::<3>(0).copy_from(&pose.trans);
+        col.fixed_rows_mut::<3>(3).copy_from(&pose.rot.column(2));
+    }
+    let p = pose.point(&chain.point_in_canonical(link, point));
+    for (mut col, b) in jac
+        .column_iter_mut()
+        .zip(chain.bodies.iter())
+        .take(link + 1)
+    {
+        let origin = col.fixed_rows::<3>(0).into_owned();
+        let axis = col.fixed_rows::<3>(3).into_owned();
+        if b.prismatic {
+            col.fixed_rows_mut::<3>(0).copy_from(&axis);
+            col.fixed_rows_mut::<3>(3).fill(0.0);
+        } else {
+            col.fixed_rows_mut::<3>(0)
+                .copy_from(&axis.cross(&(p - origin)));
+        }
+    }
+    jac
+}
+
+proptest! {
+    /// One set of joint frames gives, bit for bit (`==`), the Jacobian of
+    /// the per-call sweep on every link of the seed 004 and seed 003 arms
+    /// at random poses, and `jacobian` itself does too.
+    #[test]
+    fn jacobian_at_shared_frames_is_bit_identical(
+        q in proptest::collection::vec(-3.2f64..3.2, 7),
+        point in proptest::collection::vec(-0.5f64..0.5, 3),
+    ) {
+        let q = SVector::<f64, 7>::from_column_slice(&q);
+        let point = Vector3::from_column_slice(&point);
+        let chains = [
+            crate::presets::seed004::seed004_chain::<f64>().unwrap(),
+            seed003_chain::<f64>().unwrap(),
+        ];
+        for chain in chains.iter() {
+            let frames = chain.joint_frames(&q);
+            for link in 0..7 {
+                let want = jacobian_swept(chain, &q, link, &point);
+                prop_assert!(chain.jacobian_at(&frames, link, &point).unwrap() == want, "link {}", link);
+                prop_assert!(chain.jacobian(&q, link, &point).unwrap() == want, "link {}", link);
+            }
+            prop_assert_eq!(chain.jacobian_at(&frames, 7, &point).err(), Some(Error::OutOfRange("link")));
+        }
+    }
+}

@@ -73,7 +73,17 @@ impl<T: Real, const K: usize> ForceFusion<T, K> {
         q: &SVector<T, N>,
         readings: &[SVector<T, 6>; K],
     ) -> Result<Wrench<T>, Error> {
-        let links = chain.forward_kinematics(q);
+        self.fuse_at(&chain.forward_kinematics(q), readings)
+    }
+
+    /// [`fuse`](Self::fuse) on the link frames already taken
+    /// ([`SerialChain::forward_kinematics`] at `q`), so that a caller that
+    /// also needs them sweeps the chain once.
+    pub fn fuse_at<const N: usize>(
+        &self,
+        links: &[Isometry3<T>; N],
+        readings: &[SVector<T, 6>; K],
+    ) -> Result<Wrench<T>, Error> {
         let mut force = Vector3::zeros();
         let mut moment = Vector3::zeros();
         for (s, w) in self.sensors.iter().zip(readings.iter()) {

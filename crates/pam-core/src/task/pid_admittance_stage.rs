@@ -128,7 +128,7 @@ impl<T: Real, const N: usize, const M: usize> PidAdmittanceStage<T, N, M> {
             }
         }
         self.fusion
-            .fuse(&self.chain, q, &local)
+            .fuse_at(&frames, &local)
             .unwrap_or_else(|_| Wrench::zeros())
     }
 

@@ -141,7 +141,14 @@ impl<T: Real, const N: usize, const M: usize> TaskPidStage<T, N, M> {
     /// The torques of one tick, `None` to hold (module docs).
     fn torques(&mut self, reference: &SVector<T, N>, q: &SVector<T, N>) -> Option<SVector<T, N>> {
         let pose = tool_pose(&self.chain, q, &self.tool).ok()?;
-        let j1 = self.axes.jacobian(&self.chain, q, &self.tool).ok()?;
+        // One set of joint frames for the Jacobian and the gravity torques.
+        let frames = self.chain.joint_frames(q);
+        let j1 = self.axes.select(
+            &self
+                .chain
+                .jacobian_at(&frames, self.tool.link, &self.tool.point)
+                .ok()?,
+        );
         let b = self.null.get(..N.saturating_sub(M)).unwrap_or(&[]);
         let j = augmented_jacobian(&j1, b).ok()?;
         let dq = self.angles.map_or_else(SVector::zeros, |last| q - last);
@@ -160,7 +167,7 @@ impl<T: Real, const N: usize, const M: usize> TaskPidStage<T, N, M> {
             &j,
         );
         if self.gravity {
-            u += self.chain.gravity_torques(q);
+            u += self.chain.gravity_torques_at(&frames);
         }
         let u = match self.limits {
             Some(l) => u.zip_map(&l, |t, m| t.clamp(-m, m)),
