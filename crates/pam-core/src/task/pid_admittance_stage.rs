@@ -4,9 +4,9 @@
 //! base-frame wrench ([`ForceFusion`]), a PID admittance per task row
 //! (eq. 14-15, [`PidAdmittance`]) turning it into the reference's offset,
 //! and the reference `x^d = [x_d, 0]` the task-space PID stage
-//! ([`TaskPidStage`](crate::task::pid_stage::TaskPidStage)) tracks:
+//! ([`TaskPidStage`]) tracks:
 //! `Chain<PidAdmittanceStage, TaskPidStage>` behind a
-//! [`ControlLoop`](crate::pipeline::ControlLoop) ([`PidAdmittanceLoop`]).
+//! [`ControlLoop`] ([`PidAdmittanceLoop`]).
 //!
 //! ```text
 //! f_d = [sum_i w_i f_i; sum_i v_i tau_i]          (section III, sensors fused)
