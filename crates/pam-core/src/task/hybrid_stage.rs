@@ -203,7 +203,7 @@ impl<T: Real, const N: usize> HybridTaskStage<T, N> {
             friction: SVector::zeros(),
         };
         c.impedance
-            .torques_with_force(&c.model, &q, &qd, &state, &commanded)
+            .torques_with_force(&c.model, &q, &qd, &state, &inverse, &commanded)
     }
 }
 

@@ -78,20 +78,26 @@ impl<T: Real, const N: usize> TaskImpedance<T, N> {
         qd: &SVector<T, N>,
         state: &TaskState<T, N>,
     ) -> Result<SVector<T, N>, Error> {
-        self.torques_with_force(chain, q, qd, state, &SVector::zeros())
+        let inverse = state
+            .jacobian
+            .try_inverse()
+            .ok_or(Error::OutOfRange("jacobian"))?;
+        self.torques_with_force(chain, q, qd, state, &inverse, &SVector::zeros())
     }
 
     /// Eq. (1)'s torques with a commanded task force `u` (N, N m) added
     /// to each axis' impedance, `M_i a_i = K_i e_i + B_i e_i' + F_i + u_i`,
     /// but not to the `- J^T F_int` term that cancels the measured
     /// interaction: the arm then pushes the environment with `u` at rest
-    /// (the force axes of [`crate::task::hybrid_stage`]).
+    /// (the force axes of [`crate::task::hybrid_stage`]). `inverse` is
+    /// `J^-1`, which the caller has from its own singularity test.
     pub fn torques_with_force(
         &self,
         chain: &SerialChain<T, N>,
         q: &SVector<T, N>,
         qd: &SVector<T, N>,
         state: &TaskState<T, N>,
+        inverse: &SMatrix<T, N, N>,
         commanded: &SVector<T, N>,
     ) -> Result<SVector<T, N>, Error> {
         let velocity = state.jacobian * qd;
@@ -110,11 +116,7 @@ impl<T: Real, const N: usize> TaskImpedance<T, N> {
             // Eq. (13) solved for the acceleration: -(1/M)(-(K e + B e' + F)).
             *a = -imp.actuator_torque(T::one(), T::zero(), e, v0 - v, f + u);
         }
-        let qdd = state
-            .jacobian
-            .try_inverse()
-            .ok_or(Error::OutOfRange("jacobian"))?
-            * (accel - state.bias);
+        let qdd = inverse * (accel - state.bias);
         let rigid = chain.inverse_dynamics(q, qd, &qdd, None)?;
         Ok(rigid - state.jacobian.tr_mul(&state.interaction) + state.friction)
     }
