@@ -9,10 +9,11 @@ control tick, plant sub-steps included, run by
 
 Scenario: 3 kg tip, rest at 30 deg, a 10 deg set-point step at t = 0.5 s
 followed at 20 deg/s, cascade position control (seed 000 Fig. 7 gains),
-Ts = 2 ms, RK4 at 0.1 ms, no pressure noise (so all runs see the same
-sensor values); pam is also timed with error-controlled Dormand-Prince
-5(4) at ``tolerance=1e-9``. Each reference must agree with pam (final
-angle within 1e-3 deg) before any time is reported.
+Ts = 2 ms, no pressure noise (so all runs see the same sensor values).
+The references integrate by RK4 at 0.1 ms, and so does pam's first run
+(``plant_dt=1e-4``); pam is also timed at its default, error-controlled
+Dormand-Prince 5(4) at ``tolerance=1e-10``. Each must agree with pam's
+RK4 run (final angle within 1e-3 deg) before any time is reported.
 
     python benches/compare.py [--duration 4] [--step-calls 20000] [--repeat 5]
 """
@@ -160,13 +161,13 @@ def main(argv=None) -> int:
     pam_times = []
     for _ in range(max(1, args.repeat)):
         t0 = time.perf_counter()
-        run = run_pam(args.duration)
+        run = run_pam(args.duration, plant_dt=1e-4)
         pam_times.append(time.perf_counter() - t0)
     t_pam = min(pam_times)
     dp_times = []
     for _ in range(max(1, args.repeat)):
         t0 = time.perf_counter()
-        run_dp = run_pam(args.duration, tolerance=1e-9)
+        run_dp = run_pam(args.duration)
         dp_times.append(time.perf_counter() - t0)
     t_dp = min(dp_times)
 
@@ -182,10 +183,10 @@ def main(argv=None) -> int:
 
     agree = agreement("numpy reference", run, out)
     agree = agreement("python-control", run, out_ct) and agree
-    agree = agreement("pam at tolerance=1e-9", run, run_dp) and agree
-    print(f"pam {fmt_time(t_pam)}, numpy reference {fmt_time(t_ref)} (ratio {t_ref / t_pam:.0f}x), "
+    agree = agreement("pam's default (DP5 at 1e-10)", run, run_dp) and agree
+    print(f"pam, RK4 at 0.1 ms {fmt_time(t_pam)}, numpy reference {fmt_time(t_ref)} (ratio {t_ref / t_pam:.0f}x), "
           f"python-control {fmt_time(t_ct)} (ratio {t_ct / t_pam:.0f}x)")
-    print(f"pam at tolerance=1e-9 {fmt_time(t_dp)}: numpy reference ratio {t_ref / t_dp:.0f}x, "
+    print(f"pam's default (DP5 at 1e-10) {fmt_time(t_dp)}: numpy reference ratio {t_ref / t_dp:.0f}x, "
           f"python-control ratio {t_ct / t_dp:.0f}x")
     print(f"  per tick: pam {fmt_time(t_pam / ticks)}, numpy reference {fmt_time(t_ref / ticks)}, "
           f"python-control {fmt_time(t_ct / ticks)}")

@@ -52,15 +52,22 @@ FLOOR_TOLERANCE = {"f64": 1e-9, "f32": 1e-3}
 
 #: The seed 000 ticks, each with a floor, counted over --ticks ticks.
 SEED000 = ["cascade", "hybrid_free", "hybrid_contact", "impedance"]
-#: Rows without a floor: (row, unit, calls per count).
+#: Rows without a floor: (row, unit, calls per count, precisions).
 OTHERS = [
-    ("adaptive_high", "sample", 1000),
-    ("adaptive_min", "sample", 1000),
-    ("redesign", "design", 1000),
-    ("flagship_second", "second", 1),
-    ("task_pid7", "tick", 20_000),
-    ("admittance7", "tick", 20_000),
-    ("admittance_loop7", "tick", 20_000),
+    ("adaptive_high", "sample", 1000, ("f64", "f32")),
+    ("adaptive_min", "sample", 1000, ("f64", "f32")),
+    ("redesign", "design", 1000, ("f64", "f32")),
+    # the issue's row: RK4 at 0.1 ms, no hysteresis (the Rust rig's default)
+    ("flagship_second", "second", 1, ("f64", "f32")),
+    # with the seed 000 muscle hysteresis (the Python rig's default), by
+    # RK4 at 0.1 ms and by Dormand-Prince 5(4) at the default tolerance
+    # (1e-10, below f32's precision: f64 only); and DP5 without hysteresis
+    ("flagship_second_hysteresis", "second", 1, ("f64", "f32")),
+    ("flagship_second_dp5_hysteresis", "second", 1, ("f64",)),
+    ("flagship_second_dp5", "second", 1, ("f64",)),
+    ("task_pid7", "tick", 20_000, ("f64", "f32")),
+    ("admittance7", "tick", 20_000, ("f64", "f32")),
+    ("admittance_loop7", "tick", 20_000, ("f64", "f32")),
 ]
 #: The seed 003 arm's rows (arm_calls function, calls per count).
 ARM = [
@@ -110,9 +117,9 @@ def main() -> int:
             floor = count(f"floor_{row}", args.ticks)
             print(f"{row}: {ours:.0f} instructions/tick (floor {floor:.0f}, {ours / floor:.2f}x)", flush=True)
     for precision in ("f64", "f32"):
-        for name, unit, calls in OTHERS:
+        for name, unit, calls, precisions in OTHERS:
             row = f"{name}_{precision}"
-            if want(row):
+            if precision in precisions and want(row):
                 print(f"{row}: {count(row, calls):.0f} instructions/{unit}", flush=True)
     for row, function in ARM:
         if want(row):

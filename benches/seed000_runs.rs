@@ -16,6 +16,7 @@ mod seed000_runs {
     use pam_core::control::impedance::{ImpedanceConfig, ImpedanceLoop};
     use pam_core::estimate::estimator::{HybridEstimatorConfig, RigModel};
     use pam_core::pipeline::{Actuation, ControlLoop, Loop, Measurements, Saturation, Stage};
+    use pam_core::plant::hysteresis::MaxwellSlipConfig;
     use pam_core::plant::muscle::Dmsp20;
     use pam_core::plant::rig::{PulleyGeometry, RigConfig, RigState};
     use pam_core::presets::seed000::Seed000Rig;
@@ -41,12 +42,27 @@ mod seed000_runs {
     }
 
     /// Seed 000 rig with a 3 kg tip at rest at 30 deg (P0 = 3 bar, bumpless
-    /// preset), set-point ramping to 40 deg at 20 deg/s from t = 0.1 s.
+    /// preset), set-point ramping to 40 deg at 20 deg/s from t = 0.1 s;
+    /// no hysteresis, RK4 at the default step.
     pub(super) fn flagship<T: Real>() -> Flagship<T> {
-        let rig = Seed000Rig::new(RigConfig::seed000(T::lit(3.0)).expect("seed 000 rig config"))
-            .expect("seed 000 rig is valid");
+        flagship_with(false, None)
+    }
+
+    /// [`flagship`] with the seed 000 muscle hysteresis or not (the Python
+    /// rig's default has it), by RK4 at the default step or by
+    /// Dormand-Prince 5(4) at `tolerance`.
+    pub(super) fn flagship_with<T: Real>(hysteresis: bool, tolerance: Option<f64>) -> Flagship<T> {
+        let mut config = RigConfig::seed000(T::lit(3.0)).expect("seed 000 rig config");
+        if hysteresis {
+            config = config.with_hysteresis(MaxwellSlipConfig::seed000());
+        }
+        let rig = Seed000Rig::new(config).expect("seed 000 rig is valid");
         let sensors = Sensors::new(SensorConfig::seed000()).expect("seed 000 sensors are valid");
-        let sim = Simulator::new(rig, sensors, T::lit(DEFAULT_PLANT_DT)).expect("plant_dt is valid");
+        let sim = match tolerance {
+            None => Simulator::new(rig, sensors, T::lit(DEFAULT_PLANT_DT)),
+            Some(tol) => Simulator::error_controlled(rig, sensors, T::lit(tol), T::lit(0.002)),
+        }
+        .expect("the stepping is valid");
         let cfg = CascadeConfig::<T>::seed000();
         let mut control = cfg.build().expect("seed 000 cascade is valid");
         let start = T::lit(30f64.to_radians());

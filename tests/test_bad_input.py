@@ -542,19 +542,23 @@ def test_fuzz_simulate(duration, dt, initial, noise, tip, pulses, seed):
 
 
 def test_a_plant_dt_rk4_cannot_resolve_is_refused_and_a_divergence_is_named():
-    """A 30 us spool at the default 0.1 ms plant step used to end in NaN
-    angles with fault 'measurement_out_of_range'; it is refused up front
-    with the numbers, and a plant that diverges anyway (stops far stiffer
-    than the step resolves) is named as such, not as a sensor fault."""
+    """A 30 us spool at RK4's 0.1 ms plant step used to end in NaN angles
+    with fault 'measurement_out_of_range'; it is refused up front with the
+    numbers, and a plant that diverges anyway (stops far stiffer than the
+    step resolves) is named as such, not as a sensor fault. The default,
+    error-controlled stepping shortens its steps for both."""
     step = pam.Setpoint(30.0, slope_deg_s=20.0, steps=[(0.1, 40.0)])
     fast = pam.Rig(spool_time_constant=3e-5)
     with pytest.raises(pam.PamError, match=r"`plant_dt` is 1\.000e-4 s, above 7\.500e-5 s") as e:
-        pam.simulate(fast, pam.CascadeLoop(), step, duration=0.4)
+        pam.simulate(fast, pam.CascadeLoop(), step, duration=0.4, plant_dt=1e-4)
     assert e.value.parameter == "plant_dt"
-    run = pam.simulate(fast, pam.CascadeLoop(), step, duration=0.4, plant_dt=5e-5)
-    assert run.fault is None and np.isfinite(run.angle_deg).all()
+    for options in ({"plant_dt": 5e-5}, {}):
+        run = pam.simulate(fast, pam.CascadeLoop(), step, duration=0.4, **options)
+        assert run.fault is None and np.isfinite(run.angle_deg).all()
     stiff = pam.Rig(stop_stiffness=1e13, stop_damping=0.0, lower_stop_deg=40.0)
     into = pam.Setpoint(30.0, slope_deg_s=20.0, steps=[(0.1, 50.0)])
     with pytest.raises(pam.PamError, match="state diverged") as e:
-        pam.simulate(stiff, pam.CascadeLoop(), into, duration=1.5)
+        pam.simulate(stiff, pam.CascadeLoop(), into, duration=1.5, plant_dt=1e-4)
     assert e.value.parameter == "plant_dt"
+    run = pam.simulate(stiff, pam.CascadeLoop(), into, duration=1.5)
+    assert np.isfinite(run.angle_deg).all() and run.angle_deg.max() < 40.01

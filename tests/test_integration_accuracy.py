@@ -1,10 +1,10 @@
 """The simulator's integration against a reference run with RK4 at 1 us,
 on the flagship (seed 000 Fig. 8) and on a collision with the stop
 (Fig. 9's hybrid loop; both with muscle hysteresis, the rig's default):
-the default (RK4 at 0.1 ms) stays within the errors measured for it, and
-the error-controlled Dormand-Prince 5(4) (``tolerance``) converges to the
-reference and beats RK4 at 0.1 ms where the docs say it does
-(docs/performance-sim.md)."""
+the default (error-controlled Dormand-Prince 5(4) at 1e-10) stays within
+the errors measured for it and is closer to the reference than the
+former default (RK4 at 0.1 ms) on every figure, and the error falls with
+the tolerance, with hysteresis and without (docs/performance-sim.md)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,9 @@ REFERENCE_DT = 1e-6
 #: Largest |angle error| (rad) and |pressure error| (Pa) of the default
 #: against the reference, measured (docs/performance-sim.md) and rounded
 #: up by 10 %: a worse integrator fails here.
-DEFAULT_BOUNDS = {"fig8": (5.0e-9, 0.056), "collision": (1.84e-5, 15.8)}
+DEFAULT_BOUNDS = {"fig8": (7.6e-10, 0.0019), "collision": (3.7e-8, 0.010)}
+#: RK4 at 0.1 ms, the default before: the errors it was measured at.
+RK4_ERRORS = {"fig8": (4.57e-9, 0.051), "collision": (1.67e-5, 14.3)}
 
 
 def fig8(**options) -> pam.Run:
@@ -55,21 +57,26 @@ def test_the_default_stays_within_its_measured_error(name, references):
     assert angle <= bound[0] and pressure <= bound[1], f"{name}: {angle:.3e} rad, {pressure:.3e} Pa vs {bound}"
 
 
-def test_error_control_beats_rk4_on_the_collision(references):
-    """Through the impact, RK4's fixed 0.1 ms step is what limits its
-    accuracy; DP5(4) at 1e-9 shortens its steps there."""
-    rk4 = errors(collision(), references["collision"])
-    dp = errors(collision(tolerance=1e-9), references["collision"])
-    assert dp[0] < rk4[0] and dp[1] < rk4[1], f"DP5 {dp} vs RK4 {rk4}"
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_the_default_beats_rk4_at_the_former_default_step(name, references):
+    """Through the impact RK4's fixed 0.1 ms step is what limits its
+    accuracy; in free motion the error-controlled steps end where the arm
+    turns, so the hysteresis slides see each extremum of the angle."""
+    rk4 = errors(SCENARIOS[name](plant_dt=1e-4), references[name])
+    assert rk4 == pytest.approx(RK4_ERRORS[name], rel=0.01)
+    default = errors(SCENARIOS[name](), references[name])
+    assert default[0] < rk4[0] and default[1] < rk4[1], f"{name}: default {default} vs RK4 {rk4}"
 
 
-def test_a_tighter_tolerance_moves_toward_the_reference_and_bad_ones_are_named():
-    # without hysteresis (whose slides commit after each step, an error
-    # the step control does not see) the error falls with the tolerance
-    rig = lambda: pam.Rig(tip_mass=3.0, hysteresis=False)  # noqa: E731
-    reference = fig8(rig=rig(), plant_dt=REFERENCE_DT)
+@pytest.mark.parametrize("hysteresis", [True, False])
+def test_a_tighter_tolerance_moves_toward_the_reference(hysteresis, references):
+    rig = lambda: pam.Rig(tip_mass=3.0, hysteresis=hysteresis)  # noqa: E731
+    reference = references["fig8"] if hysteresis else fig8(rig=rig(), plant_dt=REFERENCE_DT)
     angle = [errors(fig8(rig=rig(), tolerance=tol), reference)[0] for tol in (1e-7, 1e-9, 1e-11)]
     assert angle[0] > angle[1] > angle[2], angle
+
+
+def test_bad_tolerances_are_named():
     for bad in (0.0, 1e-20, 0.5, float("nan")):
         with pytest.raises(pam.PamError, match="`tolerance`"):
             fig8(tolerance=bad)

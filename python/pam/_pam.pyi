@@ -239,10 +239,12 @@ def simulate(
     fault's start and end, s) and "reset_times" (s). A CalibrationLoop adds
     "tip_mass_estimate" (kg or None) and "calibration_samples".
     ``progress(done, ticks)`` is called between chunks of the run.
-    The plant is integrated by classical RK4 at the fixed step
-    ``plant_dt`` (default 1e-4 s); with ``tolerance`` by error-controlled
-    Dormand-Prince 5(4) at that local error bound, steps of at most
-    ``plant_dt`` (default one tick). ``every`` keeps every k-th tick,
+    The plant is integrated by error-controlled Dormand-Prince 5(4) at
+    the local error bound ``tolerance`` (default 1e-10), its steps ending
+    on every tick and where the arm turns round (muscle hysteresis), at
+    most ``plant_dt`` long (default one tick); ``plant_dt`` without
+    ``tolerance`` integrates by classical RK4 at that fixed step (the
+    default before, at 1e-4 s). ``every`` keeps every k-th tick,
     ``columns`` only the signals named (time always)."""
 
 @final

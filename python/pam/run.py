@@ -344,12 +344,15 @@ def simulate(
     arm's signals are ``(rows, N)``, the tool force estimate ``(rows,
     3)``.
 
-    The rig is integrated by classical RK4 at the fixed step ``plant_dt``
-    (default 1e-4 s); given a ``tolerance`` (e.g. 1e-9), by
-    error-controlled Dormand-Prince 5(4), each step's local error within
-    it (absolute below magnitude 1, relative above, in SI), no step across
-    a control tick and none longer than ``plant_dt`` if given
-    (docs/performance-sim.md). For long runs ``every=k`` keeps every
+    The rig is integrated by error-controlled Dormand-Prince 5(4), each
+    step's local error within ``tolerance`` (default 1e-10; absolute below
+    magnitude 1, relative above, in SI), no step across a control tick,
+    each step ending where the arm turns round (so that the muscle
+    hysteresis sees every extremum of the angle), and none longer than
+    ``plant_dt`` if given. ``plant_dt`` without ``tolerance`` integrates
+    by classical RK4 at that fixed step, as ``plant_dt=1e-4`` did by
+    default before (docs/performance-sim.md). An arm is integrated by RK4
+    at ``plant_dt`` (default 1e-4 s). For long runs ``every=k`` keeps every
     k-th tick and ``columns=[...]`` only the signals named (``time`` is
     always kept); the kept values are those of the full run (a decimated
     run's ``fault_events`` count latencies in kept rows, and need

@@ -41,6 +41,7 @@ use pam_core::control::rst::{DesignOrder, RstLaw};
 use pam_core::linear::poly::Poly;
 use pam_core::pipeline::{Actuation, Fault, Loop, Measurements, Readings, Stage};
 use pam_core::presets::seed002::SEED002_TD;
+use pam_core::sim::DEFAULT_TOLERANCE;
 use pam_core::Real;
 
 include!("../../../benches/logging.rs");
@@ -238,9 +239,11 @@ fn redesigns<T: Real>(n: usize) -> f64 {
     black_box(sum)
 }
 
-/// `n` simulated seconds of the flagship, each from the same start.
-fn flagship_seconds<T: Real>(n: usize) -> f64 {
-    let start = flagship::<T>();
+/// `n` simulated seconds of the flagship, each from the same start, with
+/// hysteresis or not, by RK4 at the default step or error-controlled at
+/// `tolerance`.
+fn flagship_seconds<T: Real>(n: usize, hysteresis: bool, tolerance: Option<f64>) -> f64 {
+    let start = flagship_with::<T>(hysteresis, tolerance);
     let mut buffer = TraceBuffer::new(
         &start.sim,
         &start.control,
@@ -320,7 +323,10 @@ fn row<T: Real>(name: &str, n: usize) -> Option<f64> {
         "adaptive_high" => adaptive::<T>(DesignOrder::High { np: 2 }, n),
         "adaptive_min" => adaptive::<T>(DesignOrder::Minimum, n),
         "redesign" => redesigns::<T>(n),
-        "flagship_second" => flagship_seconds::<T>(n),
+        "flagship_second" => flagship_seconds::<T>(n, false, None),
+        "flagship_second_hysteresis" => flagship_seconds::<T>(n, true, None),
+        "flagship_second_dp5" => flagship_seconds::<T>(n, false, Some(DEFAULT_TOLERANCE)),
+        "flagship_second_dp5_hysteresis" => flagship_seconds::<T>(n, true, Some(DEFAULT_TOLERANCE)),
         "task_pid7" => task_pid7::<T>(n),
         "admittance7" => admittance7::<T>(n),
         "admittance_loop7" => admittance_loop7::<T>(n),

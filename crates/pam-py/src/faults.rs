@@ -657,6 +657,16 @@ impl Simulated<f64> for FaultyRig {
     fn after_step(&mut self, state: &Self::State) {
         self.each_rig(|r| r.after_step(state));
     }
+    fn turn_within(
+        &self,
+        from: &Self::State,
+        from_rate: &Self::State,
+        to: &Self::State,
+        to_rate: &Self::State,
+        dt: f64,
+    ) -> Option<f64> {
+        self.active().turn_within(from, from_rate, to, to_rate, dt)
+    }
     fn fastest_time_constant(&self) -> Option<f64> {
         self.rig.fastest_time_constant()
     }
@@ -757,6 +767,16 @@ impl<const N: usize> Simulated<f64> for FaultyArm<N> {
     }
     fn after_step(&mut self, state: &Self::State) {
         self.arm.after_step(state);
+    }
+    fn turn_within(
+        &self,
+        from: &Self::State,
+        from_rate: &Self::State,
+        to: &Self::State,
+        to_rate: &Self::State,
+        dt: f64,
+    ) -> Option<f64> {
+        self.arm.turn_within(from, from_rate, to, to_rate, dt)
     }
     fn fastest_time_constant(&self) -> Option<f64> {
         self.arm.fastest_time_constant()

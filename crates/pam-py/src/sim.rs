@@ -32,10 +32,8 @@ use pam_core::sim::sensors::{SensorConfig, Sensors};
 use pam_core::sim::setpoint::Reference;
 use pam_core::sim::setpoint::Setpoint;
 use pam_core::sim::setpoint::{JointTarget, JointTrajectory, Sampled, SampledTrajectory};
-use pam_core::sim::simulator::{max_plant_dt, SUGGESTED_TOLERANCE};
-use pam_core::sim::{
-    Recorded, Signal, Simulated, Simulator, Trace, DEFAULT_PLANT_DT, MAX_SUBSTEPS,
-};
+use pam_core::sim::simulator::{max_plant_dt, DEFAULT_TOLERANCE};
+use pam_core::sim::{Recorded, Signal, Simulated, Simulator, Trace, MAX_SUBSTEPS};
 use pam_core::task::hybrid_stage::HybridPath;
 use pam_core::task::pid_admittance::HumanArm;
 use pyo3::prelude::*;
@@ -394,7 +392,7 @@ fn run_error(e: KernelError) -> PyErr {
             "tolerance",
             &format!(
                 "is too tight for this plant: a control tick needed more than {MAX_SUBSTEPS} \
-                 error-controlled steps; raise tolerance (e.g. to {SUGGESTED_TOLERANCE:e})"
+                 error-controlled steps; raise tolerance (e.g. to {DEFAULT_TOLERANCE:e})"
             ),
         ),
         _ => e.into(),
@@ -542,10 +540,10 @@ where
     Ok(sim)
 }
 
-/// The rig's simulator: without a `tolerance`, RK4 at `plant_dt` (default
-/// [`DEFAULT_PLANT_DT`], checked as [`simulator`] does); with one,
-/// error-controlled Dormand-Prince 5(4) at `tolerance` with steps of at
-/// most `plant_dt` (default: one tick).
+/// The rig's simulator: error-controlled Dormand-Prince 5(4) at
+/// `tolerance` (default [`DEFAULT_TOLERANCE`]) with steps of at most
+/// `plant_dt` (default: one tick); `plant_dt` without a `tolerance` is RK4
+/// at that step, checked as [`simulator`] does.
 fn rig_simulator<P, S>(
     plant: P,
     sensors: S,
@@ -557,8 +555,10 @@ where
     P: Simulated<f64>,
     S: SensorModel<P::Readings>,
 {
-    let Some(tolerance) = tolerance else {
-        return simulator(plant, sensors, plant_dt.unwrap_or(DEFAULT_PLANT_DT), ts);
+    let tolerance = match (tolerance, plant_dt) {
+        (Some(tolerance), _) => tolerance,
+        (None, Some(plant_dt)) => return simulator(plant, sensors, plant_dt, ts),
+        (None, None) => DEFAULT_TOLERANCE,
     };
     let max_step = plant_dt.unwrap_or(f64::INFINITY);
     Simulator::error_controlled(plant, sensors, tolerance, max_step).map_err(|e| match e {

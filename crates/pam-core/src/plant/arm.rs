@@ -46,7 +46,7 @@ use crate::plant::muscle::Dmsp20;
 use crate::plant::rig::PulleyGeometry;
 use crate::plant::stops::LimitStops;
 use crate::real::Real;
-use crate::sim::integrate::Plant;
+use crate::sim::integrate::{sign_change_within, Plant};
 use crate::sim::simulator::Simulated;
 use crate::sim::trace::{Row, Signal};
 use nalgebra::{SMatrix, SVector, Vector3};
@@ -593,6 +593,31 @@ impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
     fn after_step(&mut self, state: &ArmState<T, N>) {
         self.advance_hysteresis(state);
         self.move_environments(state, Environment::advance);
+    }
+    /// The earliest turn of a muscle joint with hysteresis (its velocity
+    /// changes sign) within the step.
+    fn turn_within(
+        &self,
+        from: &ArmState<T, N>,
+        from_rate: &ArmState<T, N>,
+        to: &ArmState<T, N>,
+        to_rate: &ArmState<T, N>,
+        dt: T,
+    ) -> Option<T> {
+        let with_memory = self.joints.iter().map(|j| match &j.actuator {
+            JointActuator::Muscle(m) => m.hysteresis().is_some(),
+            _ => false,
+        });
+        // row 1: the joint velocities, row 1 of the rates their accelerations
+        let (v0, a0, v1, a1) = (from.row(1), from_rate.row(1), to.row(1), to_rate.row(1));
+        with_memory
+            .zip(v0.iter().zip(a0.iter()))
+            .zip(v1.iter().zip(a1.iter()))
+            .filter(|((memory, _), _)| *memory)
+            .filter_map(|((_, (&v0, &a0)), (&v1, &a1))| {
+                sign_change_within(v0, a0 * dt, v1, a1 * dt)
+            })
+            .reduce(|a, b| a.min(b))
     }
     /// The fastest of the muscle valves' spool lags, the motors' torque
     /// lags and the cylinders' chamber lags.

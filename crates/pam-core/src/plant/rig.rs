@@ -29,7 +29,7 @@ use crate::plant::pneumatics::{Pneumatics, ValveConfig};
 use crate::plant::stops::LimitStops;
 use crate::presets::seed000::SEED000_ELEMENTS;
 use crate::real::Real;
-use crate::sim::integrate::Plant;
+use crate::sim::integrate::{sign_change_within, Plant};
 use crate::sim::simulator::Simulated;
 use crate::sim::trace::{Row, Signal};
 use nalgebra::SVector;
@@ -690,6 +690,19 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Simulated<T> for Rig<T, M,
     }
     fn after_step(&mut self, state: &RigState<T>) {
         self.advance_hysteresis(state);
+    }
+    /// With hysteresis: where the angular velocity changes sign (the
+    /// muscles' elongation turns round).
+    fn turn_within(
+        &self,
+        from: &RigState<T>,
+        from_rate: &RigState<T>,
+        to: &RigState<T>,
+        to_rate: &RigState<T>,
+        dt: T,
+    ) -> Option<T> {
+        self.hysteresis()?;
+        sign_change_within(from[1], from_rate[1] * dt, to[1], to_rate[1] * dt)
     }
     /// The valves' spool lag (seed 000's MPYE: 2.5 ms).
     fn fastest_time_constant(&self) -> Option<T> {

@@ -70,81 +70,134 @@ impl<T: Real, const R: usize, const C: usize> ErrorNorm<T> for SMatrix<T, R, C> 
 /// The Dormand-Prince 5(4) tableau (Dormand & Prince, *A family of
 /// embedded Runge-Kutta formulae*, J. Comp. Appl. Math. 6, 1980, table 2;
 /// Hairer, Norsett & Wanner, *Solving ODEs I*, table II.5.2): the stage
-/// coefficients `a_ij` row by row.
-const DP_A: [&[f64]; 6] = [
-    &[1.0 / 5.0],
-    &[3.0 / 40.0, 9.0 / 40.0],
-    &[44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0],
-    &[
-        19372.0 / 6561.0,
-        -25360.0 / 2187.0,
-        64448.0 / 6561.0,
-        -212.0 / 729.0,
-    ],
-    &[
-        9017.0 / 3168.0,
-        -355.0 / 33.0,
-        46732.0 / 5247.0,
-        49.0 / 176.0,
-        -5103.0 / 18656.0,
-    ],
-    &[
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-    ],
-];
+/// coefficients `a_ij`; the last row is also the fifth-order solution's
+/// weights (its stage is the new state, first same as last).
+mod dp {
+    pub const A21: f64 = 1.0 / 5.0;
+    pub const A31: f64 = 3.0 / 40.0;
+    pub const A32: f64 = 9.0 / 40.0;
+    pub const A41: f64 = 44.0 / 45.0;
+    pub const A42: f64 = -56.0 / 15.0;
+    pub const A43: f64 = 32.0 / 9.0;
+    pub const A51: f64 = 19372.0 / 6561.0;
+    pub const A52: f64 = -25360.0 / 2187.0;
+    pub const A53: f64 = 64448.0 / 6561.0;
+    pub const A54: f64 = -212.0 / 729.0;
+    pub const A61: f64 = 9017.0 / 3168.0;
+    pub const A62: f64 = -355.0 / 33.0;
+    pub const A63: f64 = 46732.0 / 5247.0;
+    pub const A64: f64 = 49.0 / 176.0;
+    pub const A65: f64 = -5103.0 / 18656.0;
+    pub const B1: f64 = 35.0 / 384.0;
+    pub const B3: f64 = 500.0 / 1113.0;
+    pub const B4: f64 = 125.0 / 192.0;
+    pub const B5: f64 = -2187.0 / 6784.0;
+    pub const B6: f64 = 11.0 / 84.0;
+    /// The fifth-order weights minus the embedded fourth-order ones (same
+    /// source): the local error estimate of a step (`E2 = 0`).
+    pub const E1: f64 = 71.0 / 57600.0;
+    pub const E3: f64 = -71.0 / 16695.0;
+    pub const E4: f64 = 71.0 / 1920.0;
+    pub const E5: f64 = -17253.0 / 339200.0;
+    pub const E6: f64 = 22.0 / 525.0;
+    pub const E7: f64 = -1.0 / 40.0;
+}
 
-/// The fifth-order solution's weights minus the embedded fourth-order
-/// one's (same source): the local error estimate of a step.
-const DP_E: [f64; 7] = [
-    71.0 / 57600.0,
-    0.0,
-    -71.0 / 16695.0,
-    71.0 / 1920.0,
-    -17253.0 / 339200.0,
-    22.0 / 525.0,
-    -1.0 / 40.0,
-];
+/// One Dormand-Prince 5(4) step.
+pub struct Dopri5Step<S> {
+    /// The fifth-order state at the step's end (local extrapolation).
+    pub state: S,
+    /// The estimate of its local error: the difference to the embedded
+    /// fourth-order solution.
+    pub error: S,
+    /// The derivatives at the step's end, with the same input: the next
+    /// step's first stage (first same as last, FSAL).
+    pub rate: S,
+}
 
-/// One Dormand-Prince 5(4) step of `dt` seconds with the input held: the
-/// fifth-order state (local extrapolation) and the estimate of its local
-/// error, the difference to the embedded fourth-order solution. Seven
-/// evaluations of the derivatives (the last one at the new state).
+/// One Dormand-Prince 5(4) step of `dt` seconds with the input held, from
+/// `state` whose derivatives are `rate` (the last step's
+/// [`Dopri5Step::rate`], or evaluated afresh when the input changed): six
+/// evaluations of the derivatives, the last one at the new state.
 pub fn dopri5_step<T: Real, P: Plant<T>>(
     plant: &P,
     state: &P::State,
+    rate: &P::State,
     input: &P::Input,
     dt: T,
-) -> (P::State, P::State) {
+) -> Dopri5Step<P::State> {
+    let w = |c: f64| dt * T::lit(c);
     let x = *state;
-    let mut k = [plant.derivatives(&x, input); 7];
-    // the last row's stage is the fifth-order solution itself (FSAL)
-    let mut high = x;
-    for (i, row) in DP_A.iter().enumerate() {
-        high = x + weighted(&k, row) * dt;
-        if let Some(stage) = k.get_mut(i + 1) {
-            *stage = plant.derivatives(&high, input);
-        }
+    let k1 = *rate;
+    let k2 = plant.derivatives(&(x + k1 * w(dp::A21)), input);
+    let k3 = plant.derivatives(&(x + k1 * w(dp::A31) + k2 * w(dp::A32)), input);
+    let k4 = plant.derivatives(
+        &(x + k1 * w(dp::A41) + k2 * w(dp::A42) + k3 * w(dp::A43)),
+        input,
+    );
+    let k5 = plant.derivatives(
+        &(x + k1 * w(dp::A51) + k2 * w(dp::A52) + k3 * w(dp::A53) + k4 * w(dp::A54)),
+        input,
+    );
+    let k6 = plant.derivatives(
+        &(x + k1 * w(dp::A61)
+            + k2 * w(dp::A62)
+            + k3 * w(dp::A63)
+            + k4 * w(dp::A64)
+            + k5 * w(dp::A65)),
+        input,
+    );
+    let high =
+        x + k1 * w(dp::B1) + k3 * w(dp::B3) + k4 * w(dp::B4) + k5 * w(dp::B5) + k6 * w(dp::B6);
+    let k7 = plant.derivatives(&high, input);
+    let error = k1 * w(dp::E1)
+        + k3 * w(dp::E3)
+        + k4 * w(dp::E4)
+        + k5 * w(dp::E5)
+        + k6 * w(dp::E6)
+        + k7 * w(dp::E7);
+    Dopri5Step {
+        state: high,
+        error,
+        rate: k7,
     }
-    (high, weighted(&k, &DP_E) * dt)
 }
 
-/// `sum_j w_j k_j` over the weights given, zero weights skipped.
-fn weighted<T: Real, S>(k: &[S; 7], w: &[f64]) -> S
-where
-    S: Copy + Add<Output = S> + Mul<T, Output = S>,
-{
-    let mut sum = k[0] * T::zero();
-    for (kj, &wj) in k.iter().zip(w) {
-        if wj != 0.0 {
-            sum = sum + *kj * T::lit(wj);
+/// Where a quantity that changes sign over a step crosses zero, as a
+/// fraction `theta` of the step in `(0, 1)`: the root of its cubic Hermite
+/// interpolant through `from` (`p0`) and `to` (`p1`) with slopes
+/// `from_slope` (`m0`) and `to_slope` (`m1`) per unit `theta` (the rate
+/// times the step),
+/// `p(theta) = (2t^3 - 3t^2 + 1) p0 + (t^3 - 2t^2 + t) m0 + (3t^2 - 2t^3) p1 + (t^3 - t^2) m1`
+/// (Hairer, Norsett & Wanner, *Solving ODEs I*, section II.6, Hermite
+/// interpolation; third-order accurate in the step), found by 24
+/// bisections (to 6e-8 of the step). `None` unless `from` and `to` have
+/// strictly opposite signs, or for non-finite slopes. A quantity that
+/// changes sign twice within one step is not seen.
+pub fn sign_change_within<T: Real>(from: T, from_slope: T, to: T, to_slope: T) -> Option<T> {
+    let opposite_signs = from * to < T::zero();
+    if !opposite_signs || !(from_slope - to_slope).is_finite() {
+        return None;
+    }
+    let at = |theta: T| {
+        let (t2, t3) = (theta * theta, theta * theta * theta);
+        let two = T::lit(2.0);
+        let three = T::lit(3.0);
+        from * (two * t3 - three * t2 + T::one())
+            + from_slope * (t3 - two * t2 + theta)
+            + to * (three * t2 - two * t3)
+            + to_slope * (t3 - t2)
+    };
+    let (mut low, mut high) = (T::zero(), T::one());
+    for _ in 0..24 {
+        let mid = (low + high) * T::lit(0.5);
+        if (at(mid) < T::zero()) == (from < T::zero()) {
+            low = mid;
+        } else {
+            high = mid;
         }
     }
-    sum
+    Some((low + high) * T::lit(0.5))
 }
 
 #[cfg(test)]
@@ -181,9 +234,11 @@ mod tests {
             let (mut x, mut estimate) = (SVector::<f64, 1>::new(1.0), 0.0f64);
             let n = (1.0 / dt).round() as usize;
             for _ in 0..n {
-                let (next, e) = dopri5_step(&Decay, &x, &1.0, dt);
-                estimate = estimate.max(e[0].abs());
-                x = next;
+                let rate = Decay.derivatives(&x, &1.0);
+                let step = dopri5_step(&Decay, &x, &rate, &1.0, dt);
+                estimate = estimate.max(step.error[0].abs());
+                assert_eq!(step.rate, Decay.derivatives(&step.state, &1.0));
+                x = step.state;
             }
             ((x[0] - (-1.0f64).exp()).abs(), estimate)
         };
@@ -198,6 +253,22 @@ mod tests {
             order(est1, est2)
         );
         assert!(e1 < est1);
+    }
+
+    #[test]
+    fn a_sign_change_is_found_where_the_cubic_crosses_zero() {
+        // v(t) = cos(t) over [1, 2] crosses zero at pi/2; the cubic
+        // Hermite through the ends is within 1e-3 of it
+        let (t0, h) = (1.0f64, 1.0);
+        let theta = sign_change_within(t0.cos(), -t0.sin() * h, 2.0f64.cos(), -2.0f64.sin() * h);
+        let root = t0 + theta.map_or(f64::NAN, |th| th * h);
+        assert!((root - core::f64::consts::FRAC_PI_2).abs() < 1e-3, "{root}");
+        // a cubic the interpolant reproduces exactly: v = (theta - 0.3)
+        let exact = sign_change_within(-0.3, 1.0, 0.7, 1.0).unwrap_or(f64::NAN);
+        assert!((exact - 0.3).abs() < 1e-7, "{exact}");
+        assert_eq!(sign_change_within(1.0, -1.0, 0.5, -1.0), None);
+        assert_eq!(sign_change_within(0.0, 1.0, 1.0, 1.0), None);
+        assert_eq!(sign_change_within(-1.0, f64::NAN, 1.0, 1.0), None);
     }
 
     #[test]

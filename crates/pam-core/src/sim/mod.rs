@@ -12,6 +12,6 @@ pub mod simulator;
 pub mod trace;
 
 pub use simulator::{
-    Simulated, Simulator, Stepping, DEFAULT_PLANT_DT, MAX_SUBSTEPS, SUGGESTED_TOLERANCE,
+    Simulated, Simulator, Stepping, DEFAULT_PLANT_DT, DEFAULT_TOLERANCE, MAX_SUBSTEPS,
 };
 pub use trace::{Layout, Recorded, Row, Signal, Trace};

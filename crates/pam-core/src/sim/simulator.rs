@@ -43,8 +43,28 @@ pub trait Simulated<T: Real>: Plant<T> {
     /// memory beyond its state (hysteresis) settles there.
     fn start(&mut self, _state: &Self::State) {}
     /// Called after every integration step: commits memory that the
-    /// derivatives read but never change (hysteresis slide positions).
+    /// derivatives read but never change (hysteresis slide positions). The
+    /// error-controlled stepping reuses the derivatives at a step's end
+    /// as the next step's first stage, so a commit must leave them the
+    /// same to rounding (a slide dragged along carries the force it
+    /// clipped to).
     fn after_step(&mut self, _state: &Self::State) {}
+    /// Where, as a fraction of a step of `dt` seconds from `from` to `to`
+    /// (whose derivatives are `from_rate` and `to_rate`), a displacement
+    /// that [`Simulated::after_step`] commits to memory turns round, if it
+    /// does: hysteresis slides follow it exactly only while it moves one
+    /// way through a step, so the error-controlled stepping ends a step
+    /// there. `None` (the default): no such memory, or no turn.
+    fn turn_within(
+        &self,
+        _from: &Self::State,
+        _from_rate: &Self::State,
+        _to: &Self::State,
+        _to_rate: &Self::State,
+        _dt: T,
+    ) -> Option<T> {
+        None
+    }
     /// The plant's fastest first-order time constant (s) that the
     /// integrator must resolve (a valve's spool, a motor's torque lag), if
     /// it has one.
@@ -118,13 +138,13 @@ pub struct Simulator<T, P, S> {
 /// Default plant integration step (s) of fixed-step RK4: 0.1 ms.
 pub const DEFAULT_PLANT_DT: f64 = 1e-4;
 
-/// A local error bound for the error-controlled stepping, measured on the
-/// seed 000 runs (docs/performance-sim.md): closer to a 1 us RK4 reference
-/// than RK4 at [`DEFAULT_PLANT_DT`] on a collision and, without muscle
-/// hysteresis, on the flagship, for 1.8x fewer instructions; with
-/// hysteresis the flagship's angle is 5x further off (the slides commit
-/// only at step ends), which is why it is not the default.
-pub const SUGGESTED_TOLERANCE: f64 = 1e-9;
+/// The local error bound of the error-controlled stepping that `pam`'s
+/// Python `simulate` uses by default on the one-joint rigs: measured on
+/// seed 000's flagship and collision, with muscle hysteresis, against an
+/// RK4 run at 1 us (docs/performance-sim.md), it is closer to that
+/// reference than RK4 at [`DEFAULT_PLANT_DT`] on every angle and pressure
+/// figure, for fewer instructions.
+pub const DEFAULT_TOLERANCE: f64 = 1e-10;
 
 /// The step-size controller of the error-controlled stepping (Hairer,
 /// Norsett & Wanner, *Solving ODEs I*, section II.4, eq. (4.13)): the next
@@ -133,6 +153,12 @@ pub const SUGGESTED_TOLERANCE: f64 = 1e-9;
 const SAFETY: f64 = 0.9;
 const SHRINK_MOST: f64 = 0.2;
 const GROW_MOST: f64 = 5.0;
+
+/// The share of a step at whose start a turn of the plant's memory
+/// ([`Simulated::turn_within`]) is taken as the step's start: the step
+/// before it ended at the turn, to the root's accuracy, so cutting again
+/// would only add a sliver of a step.
+pub const TURN_MARGIN: f64 = 0.01;
 
 /// Most plant steps per control tick: far finer than any stiffness here
 /// needs, and a bound that keeps a mistyped `plant_dt` from running for
@@ -364,9 +390,13 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
 
     /// The plant held at `input` over one tick of `ts` seconds by
     /// error-controlled Dormand-Prince 5(4) steps, the last one ending on
-    /// the tick. A state that goes non-finite is `NonFinite("plant_state")`;
-    /// a tick that needs more than [`MAX_SUBSTEPS`] tries is
-    /// `OutOfRange("tolerance")` (too tight for the scalar's precision).
+    /// the tick. An accepted step in which the plant's memory turns round
+    /// ([`Simulated::turn_within`], beyond the first [`TURN_MARGIN`] of the
+    /// step) is taken again up to the turn, so that the memory is
+    /// committed there. A state that goes non-finite is
+    /// `NonFinite("plant_state")`; a tick that needs more than
+    /// [`MAX_SUBSTEPS`] tries is `OutOfRange("tolerance")` (too tight for
+    /// the scalar's precision).
     fn hold(
         &mut self,
         state: &mut P::State,
@@ -381,12 +411,15 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
         let mut t = T::zero();
         let mut h = self.next_step.min(max_step);
         let mut rejected = false;
+        // the step the controller asked for before a step was cut at a turn
+        let mut resume = None;
+        let mut rate = self.plant.derivatives(state, input);
         for _ in 0..MAX_SUBSTEPS {
             let remaining = ts - t;
             let last = h >= remaining;
             let dt = if last { remaining } else { h };
-            let (next, error) = dopri5_step(&self.plant, state, input, dt);
-            let err = error.scaled_error(state, &next, tolerance);
+            let step = dopri5_step(&self.plant, state, &rate, input, dt);
+            let err = step.error.scaled_error(state, &step.state, tolerance);
             if err.is_nan() {
                 return Err(Error::NonFinite("plant_state"));
             }
@@ -396,22 +429,34 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
                 (T::lit(SAFETY) * err.powf(T::lit(-0.2)))
                     .clamp(T::lit(SHRINK_MOST), T::lit(GROW_MOST))
             };
-            if err <= T::one() {
-                *state = next;
-                self.plant.after_step(state);
-                let grown = if rejected { dt } else { dt * factor };
-                if last {
-                    // a step cut short by the tick says nothing against h
-                    self.next_step = h.max(grown).min(max_step);
-                    return Ok(());
-                }
-                t += dt;
-                h = grown.min(max_step);
-                rejected = false;
-            } else {
+            if err > T::one() {
                 h = dt * factor.min(T::one());
                 rejected = true;
+                continue;
             }
+            let grown = if rejected { dt } else { dt * factor };
+            if resume.is_none() {
+                let turn = self
+                    .plant
+                    .turn_within(state, &rate, &step.state, &step.rate, dt);
+                if let Some(theta) = turn.filter(|&theta| theta > T::lit(TURN_MARGIN)) {
+                    resume = Some(grown);
+                    h = dt * theta;
+                    continue;
+                }
+            }
+            *state = step.state;
+            rate = step.rate;
+            self.plant.after_step(state);
+            let grown = resume.take().map_or(grown, |asked: T| asked.max(grown));
+            if last {
+                // a step cut short by the tick says nothing against h
+                self.next_step = h.max(grown).min(max_step);
+                return Ok(());
+            }
+            t += dt;
+            h = grown.min(max_step);
+            rejected = false;
         }
         Err(Error::OutOfRange("tolerance"))
     }
@@ -422,7 +467,9 @@ mod tests {
     use super::*;
     use crate::control::cascade::CascadeConfig;
     use crate::pipeline::{Fault, Loop, Measurements, SafeState};
-    use crate::plant::rig::RigConfig;
+    use crate::plant::hysteresis::MaxwellSlipConfig;
+    use crate::plant::muscle::Dmsp20;
+    use crate::plant::rig::{RigConfig, RigGeometry};
     use crate::presets::seed000::Seed000Rig;
     use crate::sim::sensors::SensorModel;
     use crate::sim::sensors::{SensorConfig, Sensors};
@@ -433,7 +480,14 @@ mod tests {
     }
 
     fn flagship_by<T: Real>(every: usize, stepping: Stepping<T>) -> (Vec<f64>, f64) {
-        let rig = Seed000Rig::new(RigConfig::seed000(T::lit(3.0)).unwrap()).unwrap();
+        flagship_on(RigConfig::seed000(T::lit(3.0)).unwrap(), every, stepping)
+    }
+    fn flagship_on<T: Real>(
+        config: RigConfig<T, Dmsp20<T>, RigGeometry<T>>,
+        every: usize,
+        stepping: Stepping<T>,
+    ) -> (Vec<f64>, f64) {
+        let rig = Seed000Rig::new(config).unwrap();
         let sensors = Sensors::new(SensorConfig::seed000()).unwrap();
         let mut sim = match stepping {
             Stepping::Fixed(dt) => Simulator::new(rig, sensors, dt),
@@ -585,6 +639,36 @@ mod tests {
 
     /// The flagship by DP5(4) at 1e-9 against RK4 at 1 us: closer than
     /// RK4 at 0.1 ms (docs/performance-sim.md), and converging.
+    #[test]
+    fn with_hysteresis_steps_end_where_the_arm_turns_so_error_control_converges() {
+        // the slides are committed at step ends; a step that ends at each
+        // turn of the arm lets them see every extremum of the angle, so
+        // the error falls with the tolerance as without hysteresis
+        // (docs/performance-sim.md: before, it stalled near 1e-8 rad)
+        let config = RigConfig::seed000(3.0)
+            .unwrap()
+            .with_hysteresis(MaxwellSlipConfig::seed000());
+        let reference = flagship_on(config, 1, Stepping::Fixed(1e-6)).0;
+        let error = |stepping| {
+            let (angle, _) = flagship_on(config, 1, stepping);
+            angle
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).abs().to_radians())
+                .fold(0.0, f64::max)
+        };
+        let controlled = |tolerance| {
+            error(Stepping::ErrorControlled {
+                tolerance,
+                max_step: f64::INFINITY,
+            })
+        };
+        let rk4 = error(Stepping::Fixed(DEFAULT_PLANT_DT));
+        let (default, tight) = (controlled(DEFAULT_TOLERANCE), controlled(1e-12));
+        assert!(default < rk4, "{default} vs {rk4} rad");
+        assert!(tight < default / 10.0, "{tight} vs {default} rad");
+    }
+
     #[test]
     fn error_controlled_steps_converge_to_the_fine_rk4_run() {
         let reference = flagship_by::<f64>(1, Stepping::Fixed(1e-6)).0;
