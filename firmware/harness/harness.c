@@ -2144,6 +2144,17 @@ static void check_rst_calls(void) {
               pam_rst_fault(NULL) == PAM_ERR_BAD_POINTER && pam_rst_reset(NULL) == PAM_ERR_BAD_POINTER &&
               pam_rst_init_law(NULL, one, 1, one, 1, one, 1, &o) == PAM_ERR_BAD_POINTER,
           "NULL PamRst");
+    {
+        /* Each handle has its own magic word: a rig is not an RST controller. */
+        union {
+            PamRst s;
+            PamRig r;
+        } both;
+        memset(&both, 0, sizeof both);
+        CHECK(pam_rig_init(&both.r, 3.0f, rad(65)) == PAM_OK &&
+                  pam_rst_step(&both.s, 0.0f, 0.0f, &u) == PAM_ERR_NOT_INITIALIZED,
+              "a PamRig accepted as a PamRst");
+    }
 
     /* F = 2 + z^-1, G = H = 4 is normalised by F(0) = 2 (RstLaw::new). */
     CHECK(pam_rst_init_law(&c, f2, 2, g1, 1, g1, 1, &o) == PAM_OK && pam_rst_law(&c, &law) == PAM_OK &&
@@ -2554,6 +2565,17 @@ static void check_adaptive(void) {
               pam_adaptive_step(NULL, 1, 1, &u) == PAM_ERR_BAD_POINTER && u == -1.0f &&
               pam_adaptive_init(NULL, &o) == PAM_ERR_BAD_POINTER,
           "zero-filled or NULL PamAdaptive");
+    {
+        /* Each handle has its own magic word: an arm's plant is not an adaptive loop. */
+        union {
+            PamAdaptive a;
+            PamArm7Plant p;
+        } both;
+        memset(&both, 0, sizeof both);
+        CHECK(pam_arm7_plant_init(&both.p) == PAM_OK &&
+                  pam_adaptive_step(&both.a, 1, 1, &u) == PAM_ERR_NOT_INITIALIZED,
+              "a PamArm7Plant accepted as a PamAdaptive");
+    }
     const struct {
         int32_t order, np, regressors;
         float safe;

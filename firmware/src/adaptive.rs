@@ -59,8 +59,8 @@ pub const PAM_REDESIGN_KEPT_ILL_CONDITIONED: i32 = 8;
 /// Bytes reserved for the loop: the size minus the four header words.
 const STORAGE_BYTES: usize = PAM_ADAPTIVE_SIZE - 16;
 
-/// Written by a successful init ("PAMP").
-const MAGIC_INIT: u32 = 0x5041_4D50;
+/// Written by a successful init ("PAMD").
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D44;
 
 type Adaptive = Seed002Adaptive<f32>;
 

@@ -71,7 +71,7 @@ pub const PAM_PRESSURE_FLATNESS: i32 = 1;
 const STORAGE_BYTES: usize = PAM_ARM7_SIZE - 8;
 
 /// Written by a successful [`pam_arm7_init`] ("PAMA").
-const MAGIC_INIT: u32 = 0x5041_4D41;
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D41;
 
 type Arm7Loop = JointSpaceLoop<f32, PAM_ARM7_JOINTS>;
 

@@ -43,7 +43,7 @@ pub const PAM_ARM7_MAX_SUBSTEPS: u32 = PAM_RIG_MAX_SUBSTEPS;
 const STORAGE_BYTES: usize = PAM_ARM7_PLANT_SIZE - 8;
 
 /// Written by a successful [`pam_arm7_plant_init`] ("PAMP").
-const MAGIC_INIT: u32 = 0x5041_4D50;
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D50;
 
 type Arm7 = Arm<f32, PAM_ARM7_JOINTS>;
 /// The caller's state array: the columns of the `ArmState`.

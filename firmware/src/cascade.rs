@@ -22,7 +22,7 @@ pub const PAM_CASCADE_ALIGN: usize = 8;
 const STORAGE_BYTES: usize = PAM_CASCADE_SIZE - 16;
 
 /// Written by a successful [`pam_cascade_init`] ("PAMC").
-const MAGIC_INIT: u32 = 0x5041_4D43;
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D43;
 
 type Cascade = CascadePositionLoop<f32>;
 

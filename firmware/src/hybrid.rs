@@ -44,7 +44,7 @@ const SEED000_FORCE: (f32, f32, f32) = (30.0, 5.0, 50.0);
 const STORAGE_BYTES: usize = PAM_HYBRID_SIZE - 16;
 
 /// Written by a successful init ("PAMH").
-const MAGIC_INIT: u32 = 0x5041_4D48;
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D48;
 
 type Hybrid = HybridLoop<f32, Dmsp20<f32>, PulleyGeometry<f32>>;
 

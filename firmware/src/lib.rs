@@ -62,6 +62,31 @@ pub mod rls;
 pub mod rst;
 pub mod task;
 
+// Every handle type has its own magic word, so that a handle passed as
+// another type reads as not initialised (firmware/README.md).
+const _: () = {
+    let words = [
+        adaptive::MAGIC_INIT,
+        arm::MAGIC_INIT,
+        arm_plant::MAGIC_INIT,
+        cascade::MAGIC_INIT,
+        hybrid::MAGIC_INIT,
+        rig::MAGIC_INIT,
+        rls::MAGIC_INIT,
+        rst::MAGIC_INIT,
+        task::MAGIC_INIT,
+    ];
+    let mut i = 0;
+    while i < words.len() {
+        let mut j = i + 1;
+        while j < words.len() {
+            assert!(words[i] != words[j], "two handle types share a magic word");
+            j += 1;
+        }
+        i += 1;
+    }
+};
+
 pub use adaptive::{PAM_ADAPTIVE_ALIGN, PAM_ADAPTIVE_PARAMS, PAM_ADAPTIVE_SIZE};
 pub use arm::{
     PamArm7Options, PAM_ARM7_ALIGN, PAM_ARM7_JOINTS, PAM_ARM7_SIZE, PAM_FEEDFORWARD_FULL,

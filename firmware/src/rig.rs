@@ -35,7 +35,7 @@ pub const PAM_RIG_MAX_SUBSTEPS: u32 = 10_000;
 const STORAGE_BYTES: usize = PAM_RIG_SIZE - 8;
 
 /// Written by a successful [`pam_rig_init`] ("PAMR").
-const MAGIC_INIT: u32 = 0x5041_4D52;
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D52;
 
 type Rig = Seed000Rig<f32>;
 

@@ -44,7 +44,7 @@ pub const PAM_RLS_REJECTED: i32 = 3;
 const STORAGE_BYTES: usize = PAM_RLS_SIZE - 16;
 
 /// Written by a successful init ("PAMI").
-const MAGIC_INIT: u32 = 0x5041_4D49;
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D49;
 
 type Estimator = ArxRls<f32, PAM_RLS_MAX_PARAMS, PAM_RLS_MAX_HISTORY>;
 

@@ -43,8 +43,8 @@ pub const PAM_DESIGN_HIGH: i32 = 1;
 /// Bytes reserved for the controller: the size minus the four header words.
 const STORAGE_BYTES: usize = PAM_RST_SIZE - 16;
 
-/// Written by a successful init ("PAMR").
-const MAGIC_INIT: u32 = 0x5041_4D52;
+/// Written by a successful init ("PAMS").
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D53;
 
 /// The polynomials of the ABI, pam-core's.
 pub(crate) type RstPoly = Poly<f32, PAM_RST_CAPACITY>;

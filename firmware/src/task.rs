@@ -40,7 +40,7 @@ pub const PAM_TASK7_ALIGN: usize = 8;
 const STORAGE_BYTES: usize = PAM_TASK7_SIZE - 8;
 
 /// Written by a successful [`pam_task7_init`] ("PAMT").
-const MAGIC_INIT: u32 = 0x5041_4D54;
+pub(crate) const MAGIC_INIT: u32 = 0x5041_4D54;
 
 type Task7Loop =
     ControlLoop<f32, TaskPidStage<f32, PAM_TASK7_JOINTS>, ArmMeasurements<f32, PAM_TASK7_JOINTS>>;

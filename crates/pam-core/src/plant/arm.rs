@@ -734,6 +734,30 @@ mod tests {
     }
 
     #[test]
+    fn a_turn_is_the_earliest_of_the_muscle_joints_with_hysteresis() {
+        let arm = seed003_arm::<f64>().unwrap();
+        let dt = 0.5;
+        // velocities linear in the step (acceleration -2 rad/s^2, -1 per
+        // unit of the step): each joint turns at its v0 as a fraction
+        let turning = |v0: [f64; SEED003_JOINTS]| {
+            let (mut from, mut from_rate) = (ArmState::<f64, 7>::zeros(), ArmState::zeros());
+            let (mut to, mut to_rate) = (ArmState::<f64, 7>::zeros(), ArmState::zeros());
+            for (k, v) in v0.iter().enumerate() {
+                from[(1, k)] = *v;
+                to[(1, k)] = *v - 1.0;
+                from_rate[(1, k)] = -2.0;
+                to_rate[(1, k)] = -2.0;
+            }
+            arm.turn_within(&from, &from_rate, &to, &to_rate, dt)
+        };
+        // joints 0 and 3 are muscles (turning at 3/4 and 1/2), joint 2 a motor (1/4)
+        let theta = turning([0.75, 2.0, 0.25, 0.5, 2.0, 2.0, 2.0]).unwrap();
+        assert!((theta - 0.5).abs() < 1e-7, "{theta}");
+        // a motor's turn does not count: it has no memory
+        assert_eq!(turning([2.0, 2.0, 0.25, 2.0, 2.0, 2.0, 2.0]), None);
+    }
+
+    #[test]
     fn equilibrium_is_a_rest_state() {
         let mut arm = seed003_arm::<f64>().unwrap();
         let q = SVector::<f64, SEED003_JOINTS>::from([0.2, 0.5, -0.3, 0.7, 0.4, 0.3, -0.2]);
