@@ -772,6 +772,28 @@ mod tests {
         }
     }
 
+    proptest! {
+        /// The simulator's contract for `after_step` (its error-controlled
+        /// steps reuse the derivatives at a step's end): committing a
+        /// displacement leaves the derivatives there the same to rounding,
+        /// however far the angle moved from the last commit.
+        #[test]
+        fn a_hysteresis_commit_leaves_the_derivatives_to_rounding(start_deg in 10.0f64..60.0,
+            moved_deg in -5.0f64..5.0, omega in -2.0f64..2.0) {
+            let mut rig = hysteretic(3.0);
+            rig.relax_hysteresis(&at(start_deg));
+            let mut x = at(start_deg + moved_deg);
+            x[1] = omega;
+            let u = MusclePair { up: 6.0, down: 4.0 };
+            let before = rig.derivatives(&x, &u);
+            rig.advance_hysteresis(&x);
+            let after = rig.derivatives(&x, &u);
+            for (a, b) in before.iter().zip(after.iter()) {
+                prop_assert!((a - b).abs() <= 1e-12 * a.abs().max(1.0), "{before} vs {after}");
+            }
+        }
+    }
+
     fn hysteretic(tip: f64) -> Seed000Rig<f64> {
         let c = RigConfig::seed000(tip)
             .unwrap()
