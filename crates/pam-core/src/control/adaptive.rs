@@ -109,6 +109,7 @@
 use crate::control::rst::{DesignOrder, RstConfig, RstController, RstLaw};
 use crate::error::{non_negative, positive, Error};
 use crate::estimate::identify::{ArxModel, ArxRegressor, Rls, RlsConfig, RlsOutcome};
+use crate::linear::diophantine::bezout_residual;
 use crate::linear::poly::Poly;
 use crate::real::Real;
 use nalgebra::SVector;
@@ -555,14 +556,14 @@ impl<T: Real, const N: usize, const P: usize, const H: usize> AdaptivePolePlacem
         if !a.roots_within(sg.max_pole_modulus) {
             return Redesign::Kept(Keep::PoleModulus);
         }
-        let law = match RstLaw::from_design(&a, &b, &self.config.td, self.config.order, true) {
-            Ok(l) => l,
+        match RstLaw::from_design(&a, &b, &self.config.td, self.config.order, true) {
             Err(e) => return Redesign::Kept(Keep::Design(e)),
-        };
-        if !well_conditioned(&law, &a, &b, &self.config.td, &sg) {
-            return Redesign::Kept(Keep::IllConditioned);
+            Ok(law) if !well_conditioned(&law, &a, &b, &self.config.td, &sg) => {
+                return Redesign::Kept(Keep::IllConditioned)
+            }
+            // (moved straight from the design's result into the controller)
+            Ok(law) => self.controller.retune(law),
         }
-        self.controller.retune(law);
         self.design_model = model;
         Redesign::Done { projected }
     }
@@ -674,16 +675,6 @@ fn polynomials<T: Real, const N: usize, const P: usize>(
     Ok((a, b))
 }
 
-/// Coefficient `k` of `x * y`.
-fn conv_at<T: Real>(x: &[T], y: &[T], k: usize) -> T {
-    x.iter()
-        .enumerate()
-        .take(k + 1)
-        .fold(T::zero(), |s, (i, a)| {
-            s + *a * y.get(k - i).copied().unwrap_or_else(T::zero)
-        })
-}
-
 fn max_abs<T: Real>(x: &[T]) -> T {
     x.iter().fold(T::zero(), |m, c| m.max(c.abs()))
 }
@@ -704,13 +695,7 @@ fn well_conditioned<T: Real, const N: usize>(
     }
     let scale = T::one() + c.max(max_abs(a.coeffs())).max(max_abs(b.coeffs()));
     let tol = T::default_epsilon().sqrt() * scale;
-    let top = (a.degree() + law.r().degree())
-        .max(b.degree() + law.g().degree())
-        .max(td.degree());
-    (0..=top).all(|k| {
-        let e = conv_at(a.coeffs(), r, k) + conv_at(b.coeffs(), g, k) - td.coeff(k);
-        e.abs() <= tol
-    })
+    bezout_residual(a.coeffs(), r, b.coeffs(), g, td.coeffs()) <= tol
 }
 
 #[cfg(test)]

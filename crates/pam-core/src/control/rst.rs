@@ -186,6 +186,18 @@ impl<T: Real, const N: usize> RstLaw<T, N> {
                 return Err(Error::NonFinite(name));
             }
         }
+        Self::normalized(f, g, h, integrator)
+    }
+
+    /// [`RstLaw::new`] for finite `F`, `G`, `H`: divides by `F(0)` (and
+    /// checks the quotients, which can overflow) unless it is 1, and forms
+    /// `R`.
+    fn normalized(
+        f: Poly<T, N>,
+        g: Poly<T, N>,
+        h: Poly<T, N>,
+        integrator: bool,
+    ) -> Result<Self, Error> {
         let f0 = f.coeff(0);
         if f0 == T::zero() {
             return Err(Error::Inconsistent("f"));
@@ -194,13 +206,14 @@ impl<T: Real, const N: usize> RstLaw<T, N> {
             (f, g, h)
         } else {
             let k = T::one() / f0;
-            (f.scale(k), g.scale(k), h.scale(k))
-        };
-        for (p, name) in [(&f, "f"), (&g, "g"), (&h, "h")] {
-            if !p.is_finite() {
-                return Err(Error::NonFinite(name));
+            let scaled = (f.scale(k), g.scale(k), h.scale(k));
+            for (p, name) in [(&scaled.0, "f"), (&scaled.1, "g"), (&scaled.2, "h")] {
+                if !p.is_finite() {
+                    return Err(Error::NonFinite(name));
+                }
             }
-        }
+            scaled
+        };
         let r = if integrator {
             Poly::<T, N>::difference()
                 .and_then(|d| d.mul(&f))
@@ -304,7 +317,12 @@ impl<T: Real, const N: usize> RstLaw<T, N> {
             None => Poly::from_slice(&[gain]).map_err(|e| e.renamed("h"))?,
             Some(ho) => ho.scale(gain / ho.eval_at_one()),
         };
-        Self::new(sol.f, sol.g, h, integrator)
+        if !h.is_finite() {
+            return Err(Error::NonFinite("h"));
+        }
+        // The solver returns finite `F` and `G` only (its `NonFinite("f" |
+        // "g")`), so `RstLaw::new`'s check of them would repeat its own.
+        Self::normalized(sol.f, sol.g, h, integrator)
     }
 
     /// `F` (monic).

@@ -165,29 +165,28 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
     /// misses `T` (module docs); `NonFinite("f" | "g")` if the solution
     /// overflowed.
     pub fn min_order(&self) -> Result<Solution<T, N>, Error> {
+        let (a, b) = (self.a.coeffs(), self.b.coeffs());
         let na = self.a.degree();
         let f_len = self.f_len;
         let n = f_len + na;
-        let sa = max_abs(self.a.coeffs());
-        let sb = max_abs(self.b.coeffs());
-        // Row i of the system is the coefficient of z^-i; `bottom[j]` is
-        // the last row with a non-zero entry in columns 0..=j.
+        let (sa, sb) = (max_abs(a), max_abs(b));
+        // Column-major: `m[j]` is column j, its entry `i` the coefficient
+        // of z^-i; `bottom[j]` is the last row with a non-zero entry in
+        // columns 0..=j.
         let mut m = [[T::zero(); S]; S];
         let mut bottom = [0; S];
-        let columns = (0..f_len)
-            .map(|j| (j, self.a.coeffs(), sa))
-            .chain((0..na).map(|j| (j, self.b.coeffs(), sb)));
         let mut low = 0;
-        for (col, (shift, p, scale)) in columns.enumerate() {
-            for (row, c) in m.iter_mut().skip(shift).zip(p) {
-                if let Some(x) = row.get_mut(col) {
-                    *x = *c / scale;
-                }
+        for (j, (column, last)) in m.iter_mut().zip(bottom.iter_mut()).take(n).enumerate() {
+            let (shift, p, scale) = if j < f_len {
+                (j, a, sa)
+            } else {
+                (j - f_len, b, sb)
+            };
+            for (e, c) in column.iter_mut().skip(shift).zip(p) {
+                *e = *c / scale;
             }
             low = low.max(shift + p.len() - 1);
-            if let Some(b) = bottom.get_mut(col) {
-                *b = low;
-            }
+            *last = low;
         }
         let mut x = [T::zero(); S];
         for (slot, c) in x.iter_mut().zip(self.t.trimmed().coeffs()) {
@@ -200,16 +199,15 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         if !regular {
             return Err(Error::Inconsistent("b"));
         }
-        let mut fc = [T::zero(); N];
-        for (slot, v) in fc.iter_mut().zip(x.iter()).take(f_len) {
-            *slot = *v / sa;
+        let (xf, xg) = x.split_at_mut(f_len.min(S));
+        for v in xf.iter_mut() {
+            *v /= sa;
         }
-        let mut gc = [T::zero(); N];
-        for (slot, v) in gc.iter_mut().zip(x.iter().skip(f_len)).take(na) {
-            *slot = *v / sb;
+        for v in xg.iter_mut().take(na) {
+            *v /= sb;
         }
-        let f = Poly::from_slice(fc.get(..f_len).unwrap_or(&[])).map_err(|e| e.renamed("f"))?;
-        let g = Poly::from_slice(gc.get(..na).unwrap_or(&[])).map_err(|e| e.renamed("g"))?;
+        let f = Poly::from_slice(xf).map_err(|e| e.renamed("f"))?;
+        let g = Poly::from_slice(xg.get(..na).unwrap_or(&[])).map_err(|e| e.renamed("g"))?;
         let solution = Solution { f, g };
         let tolerance = T::default_epsilon().sqrt() * max_abs(self.t.coeffs());
         let residual = self.residual(&solution);
@@ -287,27 +285,31 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
     }
 
     /// The largest coefficient of `|A F + B G - T|` (0 for an exact
-    /// solution): a check a caller can afford every redesign.
+    /// solution, NaN if a coefficient is NaN): a check a caller can afford
+    /// every redesign.
     pub fn residual(&self, s: &Solution<T, N>) -> T {
-        let top = (self.a.degree() + s.f.degree())
-            .max(self.b.degree() + s.g.degree())
-            .max(self.t.degree());
-        (0..=top).fold(T::zero(), |m, k| {
-            let e = conv_at(self.a.coeffs(), s.f.coeffs(), k)
-                + conv_at(self.b.coeffs(), s.g.coeffs(), k)
-                - self.t.coeff(k);
-            m.max(e.abs())
-        })
+        bezout_residual(
+            self.a.coeffs(),
+            s.f.coeffs(),
+            self.b.coeffs(),
+            s.g.coeffs(),
+            self.t.coeffs(),
+        )
     }
 }
 
-/// Solves the leading `n x n` block of `m x = d` (`d` in `x`, overwritten
-/// with the solution) by Gaussian elimination with partial (row) pivoting
-/// (Golub & Van Loan, *Matrix Computations*, 4th ed., sections 3.4 and
-/// 4.3), using the Sylvester matrix's lower band: `bottom[j]` is the last
-/// row with a non-zero in columns `0..=j`, so eliminating column `j` (and
-/// its pivot search) touches rows `j..=bottom[j]` only, and no fill-in
-/// reaches below. `m` is overwritten with `U` (upper part).
+/// Solves the leading `n x n` block of `m x = d` (`m` column-major: `m[j]`
+/// is column `j`; `d` in `x`, overwritten with the solution) by
+/// Gaussian elimination with partial (row) pivoting (Golub & Van Loan,
+/// *Matrix Computations*, 4th ed., sections 3.4 and 4.3), using the
+/// Sylvester matrix's lower band: `bottom[j]` is the last row with a
+/// non-zero in columns `0..=j`, so eliminating column `j` (and its pivot
+/// search) touches rows `j..=bottom[j]` only, and no fill-in reaches
+/// below. Column by column, as LAPACK's band LU (`dgbtf2`): the
+/// multipliers of step `j` are formed once in column `j`, and a later
+/// column whose entry in the pivot row is zero (most of them, in a band)
+/// is skipped. `m` is overwritten with `U` (upper part) and the
+/// multipliers (lower part).
 ///
 /// Returns the smallest and largest pivot magnitude, `None` for a zero
 /// pivot (exactly singular). Every access is checked (the firmware's
@@ -322,11 +324,13 @@ fn banded_solve<T: Real>(
     let (mut smallest, mut largest) = (T::lit(f64::INFINITY), T::zero());
     for i in 0..n {
         let last = bottom.get(i).copied().unwrap_or(n).min(n - 1).max(i);
-        // pivot: the first largest |m_ri| of rows i..=last
-        let mut p = i;
+        let (column, rest) = m.get_mut(i..n)?.split_first_mut()?;
+        let band = column.get_mut(i..=last)?;
+        // pivot: the first largest |m_ri| of rows i..=last (p relative to i)
+        let mut p = 0;
         let mut big = T::zero();
-        for (r, row) in m.iter().enumerate().take(last + 1).skip(i) {
-            let v = row.get(i)?.abs();
+        for (r, v) in band.iter().enumerate() {
+            let v = v.abs();
             if v > big {
                 big = v;
                 p = r;
@@ -335,36 +339,35 @@ fn banded_solve<T: Real>(
         if big == T::zero() {
             return None;
         }
-        if p != i {
-            swap(m, i, p);
-            swap(x, i, p);
+        if big < smallest {
+            smallest = big;
         }
-        let (head, rest) = m.get_mut(i..=last)?.split_first_mut()?;
-        let (xi, xrest) = x.get_mut(i..=last)?.split_first_mut()?;
-        let pivot = *head.get(i)?;
-        smallest = smallest.min(big);
-        largest = largest.max(big);
-        let pivot_row = head.get(i + 1..n)?;
-        for (row, xr) in rest.iter_mut().zip(xrest.iter_mut()) {
-            let l = *row.get(i)? / pivot;
-            if l != T::zero() {
-                for (e, u) in row.get_mut(i + 1..n)?.iter_mut().zip(pivot_row) {
-                    *e -= l * *u;
+        if big > largest {
+            largest = big;
+        }
+        swap(band, p);
+        let (pivot, below) = band.split_first_mut()?;
+        for l in below.iter_mut() {
+            *l /= *pivot;
+        }
+        for c in rest.iter_mut().chain(core::iter::once(&mut *x)) {
+            let (u, entries) = c.get_mut(i..=last)?.split_first_mut()?;
+            swap_first(u, entries, p);
+            if *u != T::zero() {
+                for (e, l) in entries.iter_mut().zip(below.iter()) {
+                    *e -= *l * *u;
                 }
-                *xr -= l * *xi;
             }
         }
     }
     for i in (0..n).rev() {
-        let row = m.get(i)?;
-        let tail = row.get(i + 1..n)?;
-        let known = x.get(i + 1..n)?;
-        let s = tail
-            .iter()
-            .zip(known)
-            .fold(T::zero(), |s, (u, v)| s + *u * *v);
+        let mut s = T::zero();
+        for (c, v) in m.get(i + 1..n)?.iter().zip(x.get(i + 1..n)?) {
+            s += *c.get(i)? * *v;
+        }
+        let d = *m.get(i)?.get(i)?;
         let xi = x.get_mut(i)?;
-        *xi = (*xi - s) / *row.get(i)?;
+        *xi = (*xi - s) / d;
     }
     Some((smallest, largest))
 }
@@ -426,18 +429,25 @@ fn least_squares<T: Real, const N: usize>(
     Some(y)
 }
 
-/// Swaps entries `i < p` of `x` (nothing if `p` is out of range).
-fn swap<E>(x: &mut [E], i: usize, p: usize) {
-    if let Some((a, rest)) = x.get_mut(i..=p).and_then(|s| s.split_first_mut()) {
-        if let Some(b) = rest.last_mut() {
-            core::mem::swap(a, b);
-        }
+/// Swaps entries `0` and `p` of `x` (nothing for `p = 0` or out of range).
+fn swap<E>(x: &mut [E], p: usize) {
+    if let Some((a, rest)) = x.split_first_mut() {
+        swap_first(a, rest, p);
+    }
+}
+
+/// Swaps `first` with entry `p` of the slice `[first, rest...]`.
+fn swap_first<E>(first: &mut E, rest: &mut [E], p: usize) {
+    if let Some(b) = p.checked_sub(1).and_then(|k| rest.get_mut(k)) {
+        core::mem::swap(first, b);
     }
 }
 
 /// `max |x_i|`, or 1 for an all-zero slice (a neutral scale).
 fn max_abs<T: Real>(x: &[T]) -> T {
-    let m = x.iter().fold(T::zero(), |m, c| m.max(c.abs()));
+    let m = x
+        .iter()
+        .fold(T::zero(), |m, c| if c.abs() > m { c.abs() } else { m });
     if m > T::zero() {
         m
     } else {
@@ -445,14 +455,53 @@ fn max_abs<T: Real>(x: &[T]) -> T {
     }
 }
 
-/// Coefficient `k` of the product of `x` and `y`.
-fn conv_at<T: Real>(x: &[T], y: &[T], k: usize) -> T {
-    x.iter()
-        .enumerate()
-        .take(k + 1)
-        .fold(T::zero(), |s, (i, a)| {
-            s + *a * y.get(k - i).copied().unwrap_or_else(T::zero)
-        })
+/// `max_k |(x1 y1 + x2 y2 - t)_k|` for coefficient slices (products by
+/// convolution): the largest coefficient of the error of a Bezout identity
+/// such as `A F + B G = T`, NaN if one is NaN (so that a `<=` test
+/// against a tolerance fails). The products are accumulated row by row
+/// into windows of [`RESIDUAL_WINDOW`] coefficients (one window for every
+/// polynomial of capacity up to [`SYLVESTER_CAPACITY`]); each coefficient
+/// is summed in increasing index of `x`, from zero.
+pub(crate) fn bezout_residual<T: Real>(x1: &[T], y1: &[T], x2: &[T], y2: &[T], t: &[T]) -> T {
+    let len = (x1.len() + y1.len())
+        .max(x2.len() + y2.len())
+        .saturating_sub(1)
+        .max(t.len());
+    let mut worst = T::zero();
+    for k0 in (0..len).step_by(RESIDUAL_WINDOW) {
+        let mut p = [T::zero(); RESIDUAL_WINDOW];
+        let mut q = [T::zero(); RESIDUAL_WINDOW];
+        accumulate(&mut p, x1, y1, k0);
+        accumulate(&mut q, x2, y2, k0);
+        let mut r = [T::zero(); RESIDUAL_WINDOW];
+        for (slot, c) in r.iter_mut().zip(t.get(k0..).unwrap_or(&[])) {
+            *slot = *c;
+        }
+        for ((p, q), r) in p.iter().zip(&q).zip(&r).take(len - k0) {
+            let e = (*p + *q - *r).abs();
+            if e > worst || e.is_nan() {
+                worst = e;
+            }
+        }
+    }
+    worst
+}
+
+/// Coefficients per window of [`bezout_residual`].
+const RESIDUAL_WINDOW: usize = 2 * S;
+
+/// Adds coefficients `k0..k0 + RESIDUAL_WINDOW` of the product `x y` into
+/// `e` (coefficient `k` at `e[k - k0]`).
+fn accumulate<T: Real>(e: &mut [T; RESIDUAL_WINDOW], x: &[T], y: &[T], k0: usize) {
+    for (i, xi) in x.iter().enumerate() {
+        // the first y_j with i + j >= k0 lands in slot i + j - k0
+        let j = k0.saturating_sub(i);
+        if let (Some(slots), Some(ys)) = (e.get_mut(i + j - k0..), y.get(j..)) {
+            for (slot, yj) in slots.iter_mut().zip(ys) {
+                *slot += *xi * *yj;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
