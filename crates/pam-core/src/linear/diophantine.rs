@@ -174,22 +174,27 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         // of z^-i; `bottom[j]` is the last row with a non-zero entry in
         // columns 0..=j.
         let mut m = [[T::zero(); S]; S];
+        let (f_columns, g_columns) = m.split_at_mut(f_len.min(S));
+        for (shift, column) in f_columns.iter_mut().enumerate() {
+            for (e, c) in column.iter_mut().skip(shift).zip(a) {
+                *e = *c / sa;
+            }
+        }
+        for (shift, column) in g_columns.iter_mut().take(na).enumerate() {
+            for (e, c) in column.iter_mut().skip(shift).zip(b) {
+                *e = *c / sb;
+            }
+        }
+        let nb = self.b.degree();
         let mut bottom = [0; S];
         let mut low = 0;
-        for (j, (column, last)) in m.iter_mut().zip(bottom.iter_mut()).take(n).enumerate() {
-            let (shift, p, scale) = if j < f_len {
-                (j, a, sa)
-            } else {
-                (j - f_len, b, sb)
-            };
-            for (e, c) in column.iter_mut().skip(shift).zip(p) {
-                *e = *c / scale;
-            }
-            low = low.max(shift + p.len() - 1);
+        for (j, last) in bottom.iter_mut().take(n).enumerate() {
+            low = low.max(if j < f_len { j + na } else { j - f_len + nb });
             *last = low;
         }
         let mut x = [T::zero(); S];
-        for (slot, c) in x.iter_mut().zip(self.t.trimmed().coeffs()) {
+        // (T's zero top coefficients, if any, land in x as zeros)
+        for (slot, c) in x.iter_mut().zip(self.t.coeffs()) {
             *slot = *c;
         }
         let (smallest, largest) =

@@ -405,13 +405,22 @@ impl<T: Real, const N: usize> Poly<T, N> {
             if last.is_nan() || first.is_nan() || last.abs() >= first.abs() {
                 return false;
             }
-            let mut next = [T::zero(); N];
-            for (k, slot) in next.iter_mut().enumerate().take(m) {
-                let dk = d.get(k).copied().unwrap_or_else(T::zero);
-                let dr = d.get(m - k).copied().unwrap_or_else(T::zero);
-                *slot = first * dk - last * dr;
+            // in place by the pairs (k, m - k), k <= m - k; d_m drops out
+            for k in 0..=m / 2 {
+                let (head, tail) = d.split_at_mut((m - k).min(N));
+                match (head.get_mut(k), tail.first_mut()) {
+                    (Some(dk), Some(dr)) => {
+                        let (x, y) = (*dk, *dr);
+                        *dk = first * x - last * y;
+                        if k > 0 {
+                            *dr = first * y - last * x;
+                        }
+                    }
+                    // k = m - k: the middle coefficient pairs with itself
+                    (None, Some(dr)) => *dr = first * *dr - last * *dr,
+                    _ => return false,
+                }
             }
-            d = next;
             m -= 1;
         }
     }
