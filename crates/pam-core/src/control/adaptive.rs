@@ -676,7 +676,8 @@ fn polynomials<T: Real, const N: usize, const P: usize>(
 }
 
 fn max_abs<T: Real>(x: &[T]) -> T {
-    x.iter().fold(T::zero(), |m, c| m.max(c.abs()))
+    x.iter()
+        .fold(T::zero(), |m, c| if c.abs() > m { c.abs() } else { m })
 }
 
 /// The law's coefficients are finite and within `max_coefficient`, and it

@@ -176,12 +176,12 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         let mut m = [[T::zero(); S]; S];
         let (f_columns, g_columns) = m.split_at_mut(f_len.min(S));
         for (shift, column) in f_columns.iter_mut().enumerate() {
-            for (e, c) in column.iter_mut().skip(shift).zip(a) {
+            for (e, c) in column.get_mut(shift..).unwrap_or(&mut []).iter_mut().zip(a) {
                 *e = *c / sa;
             }
         }
         for (shift, column) in g_columns.iter_mut().take(na).enumerate() {
-            for (e, c) in column.iter_mut().skip(shift).zip(b) {
+            for (e, c) in column.get_mut(shift..).unwrap_or(&mut []).iter_mut().zip(b) {
                 *e = *c / sb;
             }
         }
@@ -355,15 +355,10 @@ fn banded_solve<T: Real>(
         for l in below.iter_mut() {
             *l /= *pivot;
         }
-        for c in rest.iter_mut().chain(core::iter::once(&mut *x)) {
-            let (u, entries) = c.get_mut(i..=last)?.split_first_mut()?;
-            swap_first(u, entries, p);
-            if *u != T::zero() {
-                for (e, l) in entries.iter_mut().zip(below.iter()) {
-                    *e -= *l * *u;
-                }
-            }
+        for c in rest.iter_mut() {
+            eliminate(c.get_mut(i..=last)?, p, below);
         }
+        eliminate(x.get_mut(i..=last)?, p, below);
     }
     for i in (0..n).rev() {
         let mut s = T::zero();
@@ -432,6 +427,21 @@ fn least_squares<T: Real, const N: usize>(
         *y.get_mut(i)? = s / *diag.get(i)?;
     }
     Some(y)
+}
+
+/// One step of [`banded_solve`] on a later column (or the right-hand
+/// side), `c` its rows `i..=last`: swaps rows `i` and `i + p`, then
+/// subtracts `c_i` times the multipliers `l` (rows `i + 1..=last`), unless
+/// `c_i` is zero.
+fn eliminate<T: Real>(c: &mut [T], p: usize, l: &[T]) {
+    if let Some((u, entries)) = c.split_first_mut() {
+        swap_first(u, entries, p);
+        if *u != T::zero() {
+            for (e, l) in entries.iter_mut().zip(l) {
+                *e -= *l * *u;
+            }
+        }
+    }
 }
 
 /// Swaps entries `0` and `p` of `x` (nothing for `p = 0` or out of range).
