@@ -39,9 +39,11 @@
 //! is 100 times smaller than its `A`), and it is solved by Gaussian
 //! elimination with partial pivoting that uses its band: column `j` has
 //! non-zeros in rows `j..=j + deg` only, so until the elimination reaches
-//! the `G` columns each step touches `deg A + 1` rows, not all of them
-//! (9 unknowns for seed 002: 134 multiply-adds instead of a dense LU's 204, no 16 x 16
-//! padding; `docs/performance-adaptive.md`). A pivot below `16 eps` times
+//! the `G` columns each step touches `deg A + 1` rows, not all of them,
+//! and, column by column, a later column with a zero in the pivot row is
+//! skipped (9 unknowns for seed 002: 112 multiply-adds with the right-hand
+//! side, where the row-wise band elimination did 160 and a dense LU 204;
+//! no 16 x 16 padding; `docs/performance-adaptive.md`). A pivot below `16 eps` times
 //! the largest one means "not coprime" and is reported as
 //! `Inconsistent("b")` rather than returned as a meaningless huge solution.
 //! So is a *nearly* common root, which leaves the pivots regular but the
@@ -979,6 +981,47 @@ pub(crate) mod tests {
             }
         }
         Ok(())
+    }
+
+    /// `bezout_residual` against the convolutions written out, with
+    /// products long enough to need two windows.
+    fn direct_residual(x1: &[f64], y1: &[f64], x2: &[f64], y2: &[f64], t: &[f64]) -> f64 {
+        let conv = |x: &[f64], y: &[f64], k: usize| {
+            (0..x.len())
+                .filter(|&i| i <= k && k - i < y.len())
+                .fold(0.0, |s, i| s + x[i] * y[k - i])
+        };
+        let len = (x1.len() + y1.len() - 1)
+            .max(x2.len() + y2.len() - 1)
+            .max(t.len());
+        (0..len)
+            .map(|k| (conv(x1, y1, k) + conv(x2, y2, k) - t.get(k).copied().unwrap_or(0.0)).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn bezout_residual_propagates_nan() {
+        let r = bezout_residual(&[1.0, f64::NAN], &[1.0], &[0.0], &[1.0], &[1.0, 3.0]);
+        assert!(r.is_nan());
+        // NaN in the first coefficient, a larger error after it
+        let r = bezout_residual(&[f64::NAN, 1.0], &[1.0], &[0.0], &[1.0], &[0.0, -5.0]);
+        assert!(r.is_nan());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        #[test]
+        fn bezout_residual_matches_the_direct_sums(x1 in proptest::collection::vec(-2.0f64..2.0, 1..30),
+                                                   y1 in proptest::collection::vec(-2.0f64..2.0, 1..30),
+                                                   x2 in proptest::collection::vec(-2.0f64..2.0, 1..30),
+                                                   y2 in proptest::collection::vec(-2.0f64..2.0, 1..30),
+                                                   t in proptest::collection::vec(-2.0f64..2.0, 0..60)) {
+            // the same sums in the same order: equal to the last bit
+            prop_assert_eq!(
+                bezout_residual(&x1, &y1, &x2, &y2, &t),
+                direct_residual(&x1, &y1, &x2, &y2, &t)
+            );
+        }
     }
 
     proptest! {
