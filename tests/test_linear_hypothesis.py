@@ -153,10 +153,21 @@ def test_poly_roots_match_numpy_and_reexpand(data: np.ndarray, scale: float) -> 
     # documented order: decreasing modulus (the kernel's |z| is a hypot,
     # numpy's may differ by an ulp, so equal moduli can look swapped)
     assert np.all(np.diff(np.abs(got)) <= 1e-12)
-    # re-expansion: c0 * prod(z - r_i) == c
+    # re-expansion: c0 * prod(z - r_i) == c, to what the kernel promises:
+    # each root is accepted once |p(z)| <= 4 (n + 1) eps sum |c_j| |z|^(n-j)
+    # (a per-root backward error, poly.rs), so its forward error is at
+    # most that times its condition, and a coefficient of the product
+    # moves by at most n 2^(n-1) |c0| times the worst root error (roots in
+    # the unit disc). A clustered set (condition near the 1e7 allowed
+    # above) re-expands to about 1e-8; numpy's eigenvalue roots are
+    # backward stable as a set and re-expand to rounding.
+    n = len(c) - 1
+    eps = np.finfo(float).eps
+    cond = root_condition(monic, data)
+    tol = 1e-12 + 4 * (n + 1) * eps * cond * n * 2.0 ** (n - 1) * abs(c[0])
     back = c[0] * np.poly(got)
-    np.testing.assert_allclose(np.real(back), c, rtol=0.0, atol=1e-8)
-    assert np.max(np.abs(np.imag(back))) < 1e-8
+    np.testing.assert_allclose(np.real(back), c, rtol=0.0, atol=tol)
+    assert np.max(np.abs(np.imag(back))) < tol
 
 
 def test_poly_roots_convention_is_z_plane_not_z_inverse() -> None:
