@@ -153,6 +153,8 @@ def test_poly_roots_match_numpy_and_reexpand(data: np.ndarray, scale: float) -> 
     # documented order: decreasing modulus (the kernel's |z| is a hypot,
     # numpy's may differ by an ulp, so equal moduli can look swapped)
     assert np.all(np.diff(np.abs(got)) <= 1e-12)
+    # a real polynomial's roots come in exact conjugate pairs (poly.rs)
+    assert np.array_equal(np.sort_complex(got), np.sort_complex(np.conj(got)))
     # re-expansion: c0 * prod(z - r_i) == c, to what the kernel promises:
     # each root is accepted once |p(z)| <= 4 (n + 1) eps sum |c_j| |z|^(n-j)
     # (a per-root backward error, poly.rs), so its forward error is at

@@ -343,7 +343,9 @@ def lever_rig():
 def test_lever_length_moment_arm_and_torque_match_eq_4(lever_rig, angle, p_up, p_down):
     """The kernel's lever against the reference's law of cosines (length)
     and eq. (4)'s sines (moment arms); ``tau_pres`` of a ``RigModel`` on the
-    lever is eq. (4) on the static forces, and differs from the pulley's."""
+    lever is eq. (4) on the static forces, with moment arms that differ
+    from the pulley's radius (the torques themselves can coincide: the
+    two muscles' differences can cancel at some pressures)."""
     rr = ref_rig(lever_rig)
     theta = math.radians(angle)
     (q_up, q_down), (h_up, h_down) = lever_rig.muscle_geometry(theta)
@@ -356,8 +358,8 @@ def test_lever_length_moment_arm_and_torque_match_eq_4(lever_rig, angle, p_up, p
     model = pam.RigModel(geometry="lever")
     got = float(model.pressure_torque(theta, p_up, p_down))
     assert got == pytest.approx(want, rel=1e-12, abs=1e-10)
-    if 5.0 <= angle <= 65.0 and abs(angle - 35.0) > 1.0 and max(force) > 1.0:
-        assert float(pam.RigModel().pressure_torque(theta, p_up, p_down)) != pytest.approx(got, rel=1e-3)
+    _, pulley_arms = pam.Rig().muscle_geometry(theta)
+    assert max(abs(h - r) for h, r in zip((h_up, h_down), pulley_arms)) > 1e-3 * max(pulley_arms)
 
 
 @settings(max_examples=60)

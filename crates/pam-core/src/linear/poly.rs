@@ -370,6 +370,9 @@ impl<T: Real, const N: usize> Poly<T, N> {
             *z = (T::zero(), T::zero());
         }
         let result = aberth::<T, N>(core, moving);
+        if result.is_ok() {
+            conjugate_pairs::<T, N>(moving);
+        }
         out.sort_unstable_by(|a, b| c_abs(*b).partial_cmp(&c_abs(*a)).unwrap_or(Ordering::Equal));
         result.map(|()| m)
     }
@@ -542,12 +545,101 @@ fn aberth<T: Real, const N: usize>(d: &[T], z: &mut [Complex<T>]) -> Result<(), 
     Err(Error::OutOfRange("roots"))
 }
 
+/// The roots of a real polynomial made exactly conjugate-symmetric. Each
+/// root above the real axis is paired with the unpaired root below it
+/// nearest its conjugate, if that lies within `sqrt(eps) (1 + |z|)`, and
+/// the two become the pair's mean and its conjugate; an unpaired root that
+/// close to the real axis becomes real. Aberth's iteration starts off the
+/// axis and accepts each root on its own, so its pairs are conjugate only
+/// to that acceptance (about 1e-8 on clustered roots); the mean of the two
+/// estimates is no further from the true pair than the worse of them.
+fn conjugate_pairs<T: Real, const N: usize>(z: &mut [Complex<T>]) {
+    let tol = T::default_epsilon().sqrt();
+    let close = |d: T, at: Complex<T>| d <= tol * (T::one() + c_abs(at));
+    let mut paired = [false; N];
+    for i in 0..z.len() {
+        let Some(&zi) = z.get(i) else { continue };
+        if paired.get(i).copied().unwrap_or(true) || zi.1 <= T::zero() {
+            continue;
+        }
+        let mut nearest: Option<(usize, T)> = None;
+        for (j, zj) in z.iter().enumerate() {
+            if zj.1 >= T::zero() || paired.get(j).copied().unwrap_or(true) {
+                continue;
+            }
+            let d = c_abs((zj.0 - zi.0, zj.1 + zi.1));
+            if nearest.map_or(true, |(_, best)| d < best) {
+                nearest = Some((j, d));
+            }
+        }
+        let Some((j, _)) = nearest.filter(|&(_, d)| close(d, zi)) else {
+            continue;
+        };
+        let Some(&zj) = z.get(j) else { continue };
+        let half = T::lit(0.5);
+        let mean = ((zi.0 + zj.0) * half, (zi.1 - zj.1) * half);
+        for (k, root) in [(i, mean), (j, (mean.0, -mean.1))] {
+            if let (Some(slot), Some(mark)) = (z.get_mut(k), paired.get_mut(k)) {
+                *slot = root;
+                *mark = true;
+            }
+        }
+    }
+    for (root, done) in z.iter_mut().zip(paired.iter()) {
+        if !done && close(root.1.abs(), *root) {
+            root.1 = T::zero();
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use proptest::prelude::*;
 
     type P8 = Poly<f64, 8>;
+
+    #[test]
+    fn a_real_polynomial_has_exactly_conjugate_roots() {
+        // four close conjugate pairs (root condition about 1e6), where
+        // Aberth's own pairs agree only to about 1e-8
+        let pairs = [
+            (-0.20807342, 0.45464871),
+            (-0.68061984, 0.09702001),
+            (-0.5624676, 0.00603735),
+            (-0.46405898, 0.06615),
+        ];
+        let mut c = vec![1.0];
+        for (re, im) in pairs {
+            // (z^2 - 2 re z + re^2 + im^2) in powers of z^-1
+            c = naive_conv(&c, &[1.0, -2.0 * re, re * re + im * im]);
+        }
+        let p = Poly::<f64, 12>::from_slice(&c).unwrap();
+        let mut r = [(0.0, 0.0); 12];
+        let n = p.roots(&mut r).unwrap();
+        let roots = &r[..n];
+        for z in roots {
+            assert!(
+                roots.iter().any(|w| w.0 == z.0 && w.1 == -z.1),
+                "{z:?} has no exact conjugate in {roots:?}"
+            );
+            let nearest = pairs
+                .iter()
+                .map(|&(re, im)| c_abs((z.0 - re, z.1.abs() - im)))
+                .fold(f64::INFINITY, f64::min);
+            assert!(nearest < 1e-6, "{z:?}");
+        }
+        // a real root comes out real
+        let q = P8::from_slice(&naive_conv(&[1.0, -0.5], &[1.0, 0.2, 0.3])).unwrap();
+        let mut r = [(0.0, 0.0); 8];
+        let n = q.roots(&mut r).unwrap();
+        assert_eq!(
+            r[..n].iter().filter(|z| z.1 == 0.0).count(),
+            1,
+            "{:?}",
+            &r[..n]
+        );
+    }
 
     fn naive_conv(a: &[f64], b: &[f64]) -> Vec<f64> {
         let mut r = vec![0.0; a.len() + b.len() - 1];
