@@ -60,7 +60,8 @@ mod seed000_runs {
         let sensors = Sensors::new(SensorConfig::seed000()).expect("seed 000 sensors are valid");
         let sim = match tolerance {
             None => Simulator::new(rig, sensors, T::lit(DEFAULT_PLANT_DT)),
-            Some(tol) => Simulator::error_controlled(rig, sensors, T::lit(tol), T::lit(0.002)),
+            // steps up to a tick, as `pam.simulate` takes them (none crosses one)
+            Some(tol) => Simulator::error_controlled(rig, sensors, T::lit(tol), T::lit(f64::INFINITY)),
         }
         .expect("the stepping is valid");
         let cfg = CascadeConfig::<T>::seed000();

@@ -109,7 +109,7 @@
 use crate::control::rst::{DesignOrder, RstConfig, RstController, RstLaw};
 use crate::error::{non_negative, positive, Error};
 use crate::estimate::identify::{ArxModel, ArxRegressor, Rls, RlsConfig, RlsOutcome};
-use crate::linear::diophantine::bezout_residual;
+use crate::linear::diophantine::{bezout_residual, max_abs};
 use crate::linear::poly::Poly;
 use crate::real::Real;
 use nalgebra::SVector;
@@ -673,11 +673,6 @@ fn polynomials<T: Real, const N: usize, const P: usize>(
     let a = Poly::from_slice(ac.get(..na + 1).unwrap_or(&[])).map_err(|e| e.renamed("a"))?;
     let b = Poly::from_slice(bc.get(..nb_len).unwrap_or(&[])).map_err(|e| e.renamed("b"))?;
     Ok((a, b))
-}
-
-fn max_abs<T: Real>(x: &[T]) -> T {
-    x.iter()
-        .fold(T::zero(), |m, c| if c.abs() > m { c.abs() } else { m })
 }
 
 /// The law's coefficients are finite and within `max_coefficient`, and it

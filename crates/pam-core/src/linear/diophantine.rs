@@ -171,7 +171,7 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         let na = self.a.degree();
         let f_len = self.f_len;
         let n = f_len + na;
-        let (sa, sb) = (max_abs(a), max_abs(b));
+        let (sa, sb) = (scale_of(a), scale_of(b));
         // Column-major: `m[j]` is column j, its entry `i` the coefficient
         // of z^-i; `bottom[j]` is the last row with a non-zero entry in
         // columns 0..=j.
@@ -216,7 +216,7 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         let f = Poly::from_slice(xf).map_err(|e| e.renamed("f"))?;
         let g = Poly::from_slice(xg.get(..na).unwrap_or(&[])).map_err(|e| e.renamed("g"))?;
         let solution = Solution { f, g };
-        let tolerance = T::default_epsilon().sqrt() * max_abs(self.t.coeffs());
+        let tolerance = T::default_epsilon().sqrt() * scale_of(self.t.coeffs());
         let residual = self.residual(&solution);
         if residual > tolerance || residual.is_nan() {
             return Err(Error::Inconsistent("b"));
@@ -257,7 +257,7 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         if (base.f.degree() + 1).max(self.b.degree() + k) > N {
             return Err(Error::CapacityExceeded("f"));
         }
-        let sa = max_abs(self.a.coeffs());
+        let sa = scale_of(self.a.coeffs());
         // conv(A) / sa: column j is A / sa shifted down by j rows.
         let mut c = [[T::zero(); N]; S];
         for (j, column) in c.iter_mut().enumerate().take(k) {
@@ -460,11 +460,16 @@ fn swap_first<E>(first: &mut E, rest: &mut [E], p: usize) {
     }
 }
 
-/// `max |x_i|`, or 1 for an all-zero slice (a neutral scale).
-fn max_abs<T: Real>(x: &[T]) -> T {
-    let m = x
-        .iter()
-        .fold(T::zero(), |m, c| if c.abs() > m { c.abs() } else { m });
+/// `max |x_i|` (0 for an empty or all-zero slice; a NaN entry is passed
+/// over).
+pub(crate) fn max_abs<T: Real>(x: &[T]) -> T {
+    x.iter()
+        .fold(T::zero(), |m, c| if c.abs() > m { c.abs() } else { m })
+}
+
+/// [`max_abs`], or 1 for an all-zero slice: a neutral scale.
+fn scale_of<T: Real>(x: &[T]) -> T {
+    let m = max_abs(x);
     if m > T::zero() {
         m
     } else {
@@ -849,7 +854,7 @@ pub(crate) mod tests {
         let (a, b) = (d.a().coeffs(), d.b().coeffs());
         let (na, nf) = (d.a().degree(), d.f_len);
         let n = nf + na;
-        let (sa, sb) = (max_abs(a), max_abs(b));
+        let (sa, sb) = (scale_of(a), scale_of(b));
         let mut m = SMatrix::<f64, S, S>::identity();
         for j in 0..n {
             m[(j, j)] = 0.0;
