@@ -25,8 +25,10 @@ Every counted run checks the loop's mode before and its fault status
 after, and fails loudly on either.
 
 Each figure prints as ``cascade_f64: 368 instructions/tick (floor 85,
-4.33x)``; rows without a floor as ``adaptive_high_f64: 98988
-instructions/sample``.
+4.33x; gate alone 116)``, where the gate's row is the loop's safety gate
+around a stage that gives back the loop's own commands of the same replay
+(the replay loop and the call counted in it as in the floor); rows
+without a floor as ``adaptive_high_f64: 98988 instructions/sample``.
 """
 
 from __future__ import annotations
@@ -115,7 +117,11 @@ def main() -> int:
                 continue
             ours = count(row, args.ticks)
             floor = count(f"floor_{row}", args.ticks)
-            print(f"{row}: {ours:.0f} instructions/tick (floor {floor:.0f}, {ours / floor:.2f}x)", flush=True)
+            gate = count(f"gate_{row}", args.ticks)
+            print(
+                f"{row}: {ours:.0f} instructions/tick (floor {floor:.0f}, {ours / floor:.2f}x; gate alone {gate:.0f})",
+                flush=True,
+            )
     for precision in ("f64", "f32"):
         for name, unit, calls, precisions in OTHERS:
             row = f"{name}_{precision}"

@@ -8,7 +8,10 @@
 //! 400 ticks of the flagship), `hybrid_free` and `hybrid_contact` (the
 //! hybrid loop in free motion, and pushing on the lower stop after the
 //! impact), `impedance` (ramping into the stop: approach, impact,
-//! contact), the same with `floor_` in front for the floor programs;
+//! contact), the same with `floor_` in front for the floor programs
+//! and with `gate_` in front for the safety gate alone (a `ControlLoop`
+//! whose one stage gives back the commands the loop gave on the same
+//! replay, so that the gate sees the loop's own readings and commands);
 //! `adaptive_high` and `adaptive_min` (one sample of seed 002's adaptive
 //! loop, high- and minimum-order design, every sample redesigning),
 //! `redesign` (one high-order `RstLaw::from_design` alone, from the models
@@ -39,7 +42,7 @@ use pam_core::control::cascade::CascadeConfig;
 use pam_core::control::hybrid::Mode;
 use pam_core::control::rst::{DesignOrder, RstLaw};
 use pam_core::linear::poly::Poly;
-use pam_core::pipeline::{Actuation, Fault, Loop, Measurements, Readings, Stage};
+use pam_core::pipeline::{Actuation, ControlLoop, Fault, Loop, Measurements, Readings, Stage};
 use pam_core::presets::seed002::SEED002_TD;
 use pam_core::sim::DEFAULT_TOLERANCE;
 use pam_core::Real;
@@ -67,6 +70,31 @@ impl<T: Real> Floor<T> for HybridFloor<T> {
 impl<T: Real> Floor<T> for ImpedanceFloor<T> {
     fn tick(&mut self, setpoint: T, meas: &Measurements<T>) -> [T; 2] {
         ImpedanceFloor::tick(self, setpoint, meas)
+    }
+}
+
+/// A stage giving back, tick by tick, the commands a loop gave on a
+/// replay: a gate around it does the checks of that loop's ticks (its
+/// own cost, a copy and a counter, is about 10 instructions).
+#[derive(Copy, Clone, Debug)]
+struct Replayed<T: 'static> {
+    commands: &'static [Actuation<T>],
+    next: usize,
+}
+
+impl<T: Real> Stage<T> for Replayed<T> {
+    type In = T;
+    type Out = Actuation<T>;
+    fn step(&mut self, _setpoint: T, _meas: &Measurements<T>) -> Actuation<T> {
+        let out = self.commands.get(self.next).copied();
+        self.next += 1;
+        if self.next == self.commands.len() {
+            self.next = 0;
+        }
+        out.expect("a replayed command")
+    }
+    fn reset(&mut self) {
+        self.next = 0;
     }
 }
 
@@ -156,6 +184,41 @@ where
         }
         assert_eq!(control.fault(), None, "the replayed loop faulted");
         assert!((self.in_mode)(&control), "wrong mode after the count");
+        black_box(sum)
+    }
+
+    /// `n` ticks of the safety gate alone: a `ControlLoop` around
+    /// [`Replayed`] commands of the warmed loop, itself warmed by one
+    /// replay (the loop's row minus this one is what its stages cost).
+    fn count_gate(&self, n: usize) -> f64 {
+        let mut control = self.warm();
+        let commands: Vec<Actuation<T>> = self
+            .inputs
+            .iter()
+            .map(|(r, m)| control.tick(*r, m))
+            .collect();
+        let stage = Replayed {
+            commands: commands.leak(),
+            next: 0,
+        };
+        let safe = stage.commands.first().copied().expect("a recording");
+        let mut gate = replayable(
+            ControlLoop::new(stage, control.sample_time(), safe).expect("a finite safe command"),
+        );
+        for (r, m) in &self.inputs {
+            gate.tick(*r, m);
+        }
+        let mut gate = black_box(gate);
+        let mut sum = 0.0;
+        for (r, m) in self.inputs.iter().cycle().take(n) {
+            let out = gate.tick(black_box(*r), black_box(m));
+            sum += (out.valve.up + out.valve.down).as_f64();
+        }
+        assert_eq!(
+            gate.fault(),
+            None,
+            "the gate faulted on the loop's own commands"
+        );
         black_box(sum)
     }
 
@@ -314,12 +377,16 @@ fn row<T: Real>(name: &str, n: usize) -> Option<f64> {
     Some(match name {
         "cascade" => cascade::<T>().count(n),
         "floor_cascade" => cascade::<T>().count_floor(n),
+        "gate_cascade" => cascade::<T>().count_gate(n),
         "hybrid_free" => hybrid_free::<T>().count(n),
         "floor_hybrid_free" => hybrid_free::<T>().count_floor(n),
+        "gate_hybrid_free" => hybrid_free::<T>().count_gate(n),
         "hybrid_contact" => hybrid_contact::<T>().count(n),
         "floor_hybrid_contact" => hybrid_contact::<T>().count_floor(n),
+        "gate_hybrid_contact" => hybrid_contact::<T>().count_gate(n),
         "impedance" => impedance::<T>().count(n),
         "floor_impedance" => impedance::<T>().count_floor(n),
+        "gate_impedance" => impedance::<T>().count_gate(n),
         "adaptive_high" => adaptive::<T>(DesignOrder::High { np: 2 }, n),
         "adaptive_min" => adaptive::<T>(DesignOrder::Minimum, n),
         "redesign" => redesigns::<T>(n),

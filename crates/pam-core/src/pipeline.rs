@@ -334,7 +334,11 @@ impl<T: Real, M: Readings<T>, A: Stage<T, M>, B: Stage<T, M, In = A::Out>> Stage
 {
     type In = A::In;
     type Out = B::Out;
-    #[inline]
+    /// Always inlined: a chain is glue, and out of line it costs a call
+    /// frame and the spills of its stages' state. LLVM's own choice
+    /// depends on how many callers the binary has (a second one cost the
+    /// seed 000 cascade tick 13 instructions).
+    #[inline(always)]
     fn step(&mut self, input: A::In, meas: &M) -> B::Out {
         let mid = self.first.step(input, meas);
         self.second.step(mid, meas)
