@@ -433,7 +433,7 @@ fn main() -> ExitCode {
     };
     match sum {
         Some(s) => {
-            println!("checksum {s:.6e}");
+            println!("checksum {s:e}");
             ExitCode::SUCCESS
         }
         None => {

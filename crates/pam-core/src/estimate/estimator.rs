@@ -94,7 +94,10 @@ pub struct Derivatives<T> {
 #[derive(Copy, Clone, Debug)]
 pub struct Differentiator<T> {
     config: DifferentiatorConfig<T>,
-    omega: T,
+    /// `w^2` and `2 z w` (1/s^2, 1/s), formed once: the update's products
+    /// in the same order, so the same bits.
+    omega_squared: T,
+    two_zeta_omega: T,
     value: T,
     rate: T,
     primed: bool,
@@ -104,8 +107,10 @@ impl<T: Real> Differentiator<T> {
     /// Validates `config`.
     pub fn new(config: DifferentiatorConfig<T>) -> Result<Self, Error> {
         let config = config.validated()?;
+        let omega = T::two_pi() * config.cutoff_hz;
         Ok(Self {
-            omega: T::two_pi() * config.cutoff_hz,
+            omega_squared: omega * omega,
+            two_zeta_omega: T::lit(2.0) * config.damping * omega,
             config,
             value: T::zero(),
             rate: T::zero(),
@@ -129,11 +134,10 @@ impl<T: Real> Differentiator<T> {
             self.rate = T::zero();
             self.primed = true;
         }
-        let w = self.omega;
         let out = Derivatives {
             value: self.value,
             first: self.rate,
-            second: w * w * (x - self.value) - T::lit(2.0) * self.config.damping * w * self.rate,
+            second: self.omega_squared * (x - self.value) - self.two_zeta_omega * self.rate,
         };
         let rate = self.rate + self.config.ts * out.second;
         let value = self.value + self.config.ts * rate;
