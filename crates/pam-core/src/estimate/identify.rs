@@ -103,6 +103,7 @@
 //!   [`RlsConfig::builder`] for why).
 
 use crate::error::{finite, non_negative, positive, Error};
+use crate::pipeline::finite_all;
 use crate::real::Real;
 use nalgebra::{SMatrix, SVector};
 
@@ -365,15 +366,19 @@ impl<T: Real, const P: usize> ArxModel<T, P> {
     }
     /// One-step prediction `phi^T theta`.
     pub fn predict(&self, phi: &SVector<T, P>) -> T {
-        dot(phi, &self.theta, self.structure.n_params())
+        dot(head(phi, self.structure.n_params()), self.theta.as_slice())
     }
 }
 
-fn dot<T: Real, const P: usize>(a: &SVector<T, P>, b: &SVector<T, P>, n: usize) -> T {
-    a.iter()
-        .zip(b.iter())
-        .take(n)
-        .fold(T::zero(), |s, (&x, &y)| s + x * y)
+/// The first `n` entries of `v` (all of them if `n > P`).
+fn head<T, const P: usize>(v: &SVector<T, P>, n: usize) -> &[T] {
+    let all = v.as_slice();
+    all.get(..n).unwrap_or(all)
+}
+
+/// `sum a_i b_i` over the shorter of the two, in increasing `i`.
+fn dot<T: Real>(a: &[T], b: &[T]) -> T {
+    a.iter().zip(b).fold(T::zero(), |s, (&x, &y)| s + x * y)
 }
 
 // ---------------------------------------------------------------------------
@@ -1070,17 +1075,14 @@ impl<T: Real, const P: usize> Rls<T, P> {
 
     /// One sample `y = phi^T theta + e` (entries of `phi` past `n` are
     /// ignored).
+    #[allow(clippy::eq_op)] // x - x is the finiteness test
     pub fn update(&mut self, phi: &SVector<T, P>, y: T) -> RlsOutcome<T> {
         let n = self.config.n;
-        if !(y.is_finite() && phi.iter().take(n).all(|v| v.is_finite())) {
-            return RlsOutcome::Rejected;
-        }
-        let error = y - dot(phi, &self.state.theta, n);
-        if !error.is_finite() {
-            return RlsOutcome::Rejected;
-        }
-        let norm_sq = phi.iter().take(n).fold(T::zero(), |s, &v| s + v * v);
-        if !norm_sq.is_finite() {
+        let phi = head(phi, n);
+        let error = y - dot(phi, self.state.theta.as_slice());
+        let norm_sq = phi.iter().fold(T::zero(), |s, &v| s + v * v);
+        // A non-finite `y` or `phi` entry makes one of the two non-finite.
+        if !finite_all([error, norm_sq]) {
             return RlsOutcome::Rejected;
         }
         let m = self.config.min_regressor_norm;
@@ -1106,39 +1108,38 @@ impl<T: Real, const P: usize> Rls<T, P> {
 
         let mut next = self.state;
         let s = &mut next;
-        // f = U^T phi (U unit upper triangular), g = D f.
-        let mut f = SVector::<T, P>::zeros();
-        let mut g = SVector::<T, P>::zeros();
-        for j in 0..n {
-            let mut fj = el(phi, j);
-            for i in 0..j {
-                fj += at(&s.u, i, j) * el(phi, i);
-            }
-            set_el(&mut f, j, fj);
-            set_el(&mut g, j, el(&s.d, j) * fj);
-        }
-        let mut k = SVector::<T, P>::zeros();
+        // Column j of U (rows i < j) is read for f_j = phi_j + sum u_ij phi_i
+        // and then updated in the same pass: f_j only needs the old column.
+        let mut k = [T::zero(); P];
         let mut alpha = lambda;
-        for j in 0..n {
-            let fj = el(&f, j);
-            let gj = el(&g, j);
+        // Sum of `x - x` over the new U entries: zero iff all are finite
+        // (as `finite_all`).
+        let mut new_u = T::zero();
+        let columns = s.u.as_mut_slice().chunks_exact_mut(P).zip(s.d.iter_mut());
+        for (j, ((column, dj), &phi_j)) in columns.zip(phi).enumerate() {
+            let above = column.get_mut(..j).unwrap_or_default();
+            let fj = above
+                .iter()
+                .zip(phi)
+                .fold(phi_j, |sum, (&uij, &phi_i)| sum + uij * phi_i);
+            let gj = *dj * fj;
             let alpha_prev = alpha;
             alpha = alpha_prev + fj * gj;
-            let dj = el(&s.d, j) * alpha_prev / alpha;
-            set_el(&mut s.d, j, dj);
+            *dj = *dj * alpha_prev / alpha;
             let nu = -fj / alpha_prev;
-            for i in 0..j {
-                let uij = at(&s.u, i, j);
-                let ki = el(&k, i);
-                put(&mut s.u, i, j, uij + ki * nu);
-                set_el(&mut k, i, ki + uij * gj);
+            for (uij, ki) in above.iter_mut().zip(k.iter_mut()) {
+                let old = *uij;
+                *uij = old + *ki * nu;
+                *ki += old * gj;
+                new_u += *uij - *uij;
             }
-            set_el(&mut k, j, gj);
+            if let Some(kj) = k.get_mut(j) {
+                *kj = gj;
+            }
         }
         let step = error / alpha;
-        for i in 0..n {
-            let ti = el(&s.theta, i) + el(&k, i) * step;
-            set_el(&mut s.theta, i, ti);
+        for (ti, &ki) in s.theta.iter_mut().zip(k.iter()).take(n) {
+            *ti += ki * step;
         }
         // Forgetting, limited by the trace cap.
         let trace = trace_ud(&s.u, &s.d, n);
@@ -1148,15 +1149,18 @@ impl<T: Real, const P: usize> Rls<T, P> {
         } else {
             ((trace / cap).min(T::one()), true)
         };
-        for j in 0..n {
-            let dj = el(&s.d, j) / lambda_eff;
-            set_el(&mut s.d, j, dj);
+        let mut positive = true;
+        for dj in s.d.iter_mut().take(n) {
+            *dj /= lambda_eff;
+            positive &= *dj > T::zero();
         }
         s.lambda = lambda;
 
-        let ok = s.theta.iter().take(n).all(|v| v.is_finite())
-            && s.d.iter().take(n).all(|&v| v.is_finite() && v > T::zero())
-            && s.u.iter().all(|v| v.is_finite());
+        // theta and D are zero past n.
+        let ok = positive
+            && new_u == T::zero()
+            && finite_all::<T, P>(s.theta.into())
+            && finite_all::<T, P>(s.d.into());
         if !ok {
             return RlsOutcome::Rejected;
         }
@@ -1166,7 +1170,7 @@ impl<T: Real, const P: usize> Rls<T, P> {
 
     /// One-step prediction `phi^T theta`.
     pub fn predict(&self, phi: &SVector<T, P>) -> T {
-        dot(phi, &self.state.theta, self.config.n)
+        dot(head(phi, self.config.n), self.state.theta.as_slice())
     }
     /// The estimate `theta` (zero past `n`).
     pub fn theta(&self) -> &SVector<T, P> {
@@ -1218,16 +1222,13 @@ impl<T: Real, const P: usize> Rls<T, P> {
 }
 
 fn trace_ud<T: Real, const P: usize>(u: &SMatrix<T, P, P>, d: &SVector<T, P>, n: usize) -> T {
-    let mut tr = T::zero();
-    for j in 0..n {
-        let mut col = T::one();
-        for i in 0..j {
-            let uij = at(u, i, j);
-            col += uij * uij;
-        }
-        tr += el(d, j) * col;
-    }
-    tr
+    let columns = u.as_slice().chunks_exact(P).zip(d.iter()).take(n);
+    columns
+        .enumerate()
+        .fold(T::zero(), |tr, (j, (column, &dj))| {
+            let above = column.get(..j).unwrap_or_default();
+            tr + dj * above.iter().fold(T::one(), |s, &uij| s + uij * uij)
+        })
 }
 
 // ---------------------------------------------------------------------------
