@@ -1106,8 +1106,10 @@ impl<T: Real, const P: usize> Rls<T, P> {
             }
         };
 
-        let mut next = self.state;
-        let s = &mut next;
+        // Updated in place; the copy restores a rejected update.
+        let previous = self.state;
+        let cap = self.config.trace_max;
+        let s = &mut self.state;
         // Column j of U (rows i < j) is read for f_j = phi_j + sum u_ij phi_i
         // and then updated in the same pass: f_j only needs the old column.
         let mut k = [T::zero(); P];
@@ -1143,7 +1145,6 @@ impl<T: Real, const P: usize> Rls<T, P> {
         }
         // Forgetting, limited by the trace cap.
         let trace = trace_ud(&s.u, &s.d, n);
-        let cap = self.config.trace_max;
         let (lambda_eff, limited) = if trace <= cap * lambda {
             (lambda, false)
         } else {
@@ -1162,9 +1163,9 @@ impl<T: Real, const P: usize> Rls<T, P> {
             && finite_all::<T, P>(s.theta.into())
             && finite_all::<T, P>(s.d.into());
         if !ok {
+            self.state = previous;
             return RlsOutcome::Rejected;
         }
-        self.state = next;
         RlsOutcome::Updated { error, limited }
     }
 
