@@ -176,23 +176,35 @@ impl<T: Real, const N: usize> Diophantine<T, N> {
         // of z^-i; `bottom[j]` is the last row with a non-zero entry in
         // columns 0..=j.
         let mut m = [[T::zero(); S]; S];
-        let (f_columns, g_columns) = m.split_at_mut(f_len.min(S));
-        for (shift, column) in f_columns.iter_mut().enumerate() {
-            for (e, c) in column.get_mut(shift..).unwrap_or(&mut []).iter_mut().zip(a) {
-                *e = *c / sa;
-            }
-        }
-        for (shift, column) in g_columns.iter_mut().take(na).enumerate() {
-            for (e, c) in column.get_mut(shift..).unwrap_or(&mut []).iter_mut().zip(b) {
-                *e = *c / sb;
-            }
-        }
-        let nb = self.b.degree();
         let mut bottom = [0; S];
-        let mut low = 0;
-        for (j, last) in bottom.iter_mut().take(n).enumerate() {
-            low = low.max(if j < f_len { j + na } else { j - f_len + nb });
-            *last = low;
+        // Each quotient computed once and copied into its columns (with the
+        // zeros after it: whole arrays copy in fewer instructions).
+        let (mut scaled_a, mut scaled_b) = ([T::zero(); S], [T::zero(); S]);
+        for (e, c) in scaled_a.iter_mut().zip(a) {
+            *e = *c / sa;
+        }
+        for (e, c) in scaled_b.iter_mut().zip(b) {
+            *e = *c / sb;
+        }
+        let (f_columns, g_columns) = m.split_at_mut(f_len.min(S));
+        let (f_bottom, g_bottom) = bottom.split_at_mut(f_len.min(S));
+        for (shift, (column, last)) in f_columns.iter_mut().zip(f_bottom).enumerate() {
+            let column = column.get_mut(shift..).unwrap_or(&mut []);
+            for (e, c) in column.iter_mut().zip(&scaled_a) {
+                *e = *c;
+            }
+            *last = shift + na;
+        }
+        // the last F column's bottom row (0 without F columns)
+        let f_low = f_len.checked_sub(1).map_or(0, |j| j + na);
+        let nb = self.b.degree();
+        let g_columns = g_columns.iter_mut().zip(g_bottom).take(na);
+        for (shift, (column, last)) in g_columns.enumerate() {
+            let column = column.get_mut(shift..).unwrap_or(&mut []);
+            for (e, c) in column.iter_mut().zip(&scaled_b) {
+                *e = *c;
+            }
+            *last = f_low.max(shift + nb);
         }
         let mut x = [T::zero(); S];
         // (T's zero top coefficients, if any, land in x as zeros)
