@@ -1117,7 +1117,7 @@ impl<T: Real, const P: usize> Rls<T, P> {
         // Sum of `x - x` over the new U entries: zero iff all are finite
         // (as `finite_all`).
         let mut new_u = T::zero();
-        let columns = s.u.as_mut_slice().chunks_exact_mut(P).zip(s.d.iter_mut());
+        let columns = s.u.data.0.iter_mut().zip(s.d.as_mut_slice());
         for (j, ((column, dj), &phi_j)) in columns.zip(phi).enumerate() {
             let above = column.get_mut(..j).unwrap_or_default();
             let fj = above
