@@ -34,6 +34,7 @@
 //! Complex numbers are `(re, im)` pairs ([`Complex`]); nothing allocates.
 
 use crate::error::Error;
+use crate::pipeline::finite_all;
 use crate::real::Real;
 use core::cmp::Ordering;
 
@@ -86,11 +87,11 @@ impl<T: Real, const N: usize> Poly<T, N> {
         if coeffs.len() > N {
             return Err(Error::CapacityExceeded("poly"));
         }
-        if coeffs.iter().any(|c| !c.is_finite()) {
-            return Err(Error::NonFinite("poly"));
-        }
         for (slot, c) in p.coeffs.iter_mut().zip(coeffs) {
             *slot = *c;
+        }
+        if !p.is_finite() {
+            return Err(Error::NonFinite("poly"));
         }
         p.degree = coeffs.len().saturating_sub(1);
         Ok(p)
@@ -189,9 +190,9 @@ impl<T: Real, const N: usize> Poly<T, N> {
         self.coeffs().iter().all(|c| *c == T::zero())
     }
 
-    /// True if every coefficient is finite.
+    /// True if every coefficient is finite (those past the degree are zero).
     pub fn is_finite(&self) -> bool {
-        self.coeffs().iter().all(|c| c.is_finite())
+        finite_all(self.coeffs)
     }
 
     /// The same coefficients with nominal degree lowered to the last
