@@ -1223,7 +1223,7 @@ impl<T: Real, const P: usize> Rls<T, P> {
 }
 
 fn trace_ud<T: Real, const P: usize>(u: &SMatrix<T, P, P>, d: &SVector<T, P>, n: usize) -> T {
-    let columns = u.as_slice().chunks_exact(P).zip(d.iter()).take(n);
+    let columns = u.data.0.iter().zip(d.iter()).take(n);
     columns
         .enumerate()
         .fold(T::zero(), |tr, (j, (column, &dj))| {
