@@ -39,18 +39,32 @@ pub trait Real: RealField + Copy + Finite {
     fn as_f64(self) -> f64;
     /// True for NaN (infinities are not NaN).
     fn is_nan(self) -> bool;
-    /// `(sin x, cos x)` of an angle `x` (rad) the loops see: joint angles,
-    /// half angles, root-finder start points. `f64` keeps libm's
-    /// `sin_cos`; `f32` (the firmware) uses [`bounded_sin_cos_f32`],
+    /// `(sin x, cos x)` of an angle `x` (rad) the loops and plants see:
+    /// joint angles, half angles, root-finder start points.
+    /// [`bounded_sin_cos_f64`] and [`bounded_sin_cos_f32`] (the firmware),
     /// correct for `|x| <=` [`BOUNDED_TRIG_RANGE`] and NaN beyond, so that
-    /// the safety gate sees a non-finite value instead of a wrong one.
+    /// the safety gate sees a non-finite value instead of a wrong one; no
+    /// libm large-argument reduction for angles the loops never see.
     fn bounded_sin_cos(self) -> (Self, Self);
 }
 
-/// Largest `|x|` (rad, about 163 turns) [`bounded_sin_cos_f32`] evaluates;
-/// NaN beyond. Far above any joint angle, and small enough that the
-/// two-constant reduction stays exact (module of that function).
+/// Largest `|x|` (rad, about 163 turns) [`bounded_sin_cos_f32`] and
+/// [`bounded_sin_cos_f64`] evaluate; NaN beyond. Far above any joint
+/// angle, and small enough that their two-constant reductions stay exact
+/// (`|k| <= 652` quarter turns; the functions' docs).
 pub const BOUNDED_TRIG_RANGE: f32 = 1024.0;
+
+/// `(sin x, cos x)` from `(sin r, cos r)` of the reduced argument `r = x -
+/// k pi/2`: the quadrant `k mod 4` picks and signs them.
+#[inline]
+fn by_quadrant<T: core::ops::Neg<Output = T>>(k: i32, sin: T, cos: T) -> (T, T) {
+    match k & 3 {
+        0 => (sin, cos),
+        1 => (cos, -sin),
+        2 => (-sin, -cos),
+        _ => (-cos, sin),
+    }
+}
 
 /// `(sin x, cos x)` in single precision without libm's large-argument
 /// reduction (4.7 kB of code and a 2.8 kB table on the firmware for
@@ -85,12 +99,65 @@ pub fn bounded_sin_cos_f32(x: f32) -> (f32, f32) {
     let z = r * r;
     let sin = r + r * z * (-1.666_665_5e-1 + z * (8.332_161e-3 + z * -1.951_529_6e-4));
     let cos = 1.0 - 0.5 * z + z * z * (4.166_664_6e-2 + z * (-1.388_731_6e-3 + z * 2.443_315_7e-5));
-    match k & 3 {
-        0 => (sin, cos),
-        1 => (cos, -sin),
-        2 => (-sin, -cos),
-        _ => (-cos, sin),
+    by_quadrant(k, sin, cos)
+}
+
+/// `(sin x, cos x)` in double precision for `|x| <=` [`BOUNDED_TRIG_RANGE`]:
+/// [`bounded_sin_cos_f32`]'s method at `f64`, about a third of libm's
+/// `sincos` in instructions (`docs/performance-sim.md`).
+///
+/// Reduction by `pi/2` with Cody & Waite's two-constant split (W. J. Cody
+/// and W. Waite, *Software Manual for the Elementary Functions*, 1980,
+/// chapter 8): `k = round(2 x / pi)`, `r = (x - k C1) - k C2`, with `C1`
+/// fdlibm's `pio2_1` (pi/2 cut to 33 bits, 31 significant: `k C1` is exact
+/// for `|k| < 2^22`) and `C2` its tail `pi/2 - C1` rounded to `f64`
+/// (`pio2_1t`). `x - k C1` is exact (Sterbenz: `x` lies within a factor
+/// of 2 of `k C1` for `k != 0`), and for `|x| <= 1024` (`|k| <= 652`) the
+/// split adds at most `652 |pi/2 - C1 - C2| = 2.3e-24` rad, so `r` is
+/// within half an ulp of itself. Then the minimax polynomials of Cephes'
+/// double `sin`/`cos` (S. L. Moshier, *Methods and Programs for
+/// Mathematical Functions*, 1989, section 6.2; `sin.c`'s `sincof`,
+/// `coscof`) on `|r| <= pi/4`: `sin r = r + r z P(z)`, `cos r = 1 - z/2 +
+/// z^2 Q(z)`, `z = r^2`, 2.2e-16 relative there by Moshier's figures; the
+/// cosine summed as `1 - (z/2 - z^2 Q)`, one rounding at the result
+/// instead of two (2 ulp from `std` at `x = 2.356` the other way).
+/// Tested densely against `std`'s `sin_cos` over the whole range
+/// (`bounded_sin_cos_f64_is_accurate_over_its_range`): within 1 ulp of it
+/// for `|x| < 16`.
+///
+/// `|x| > BOUNDED_TRIG_RANGE`, infinities and NaN give `(NaN, NaN)`.
+#[inline]
+pub fn bounded_sin_cos_f64(x: f64) -> (f64, f64) {
+    const C1: f64 = 1.570_796_326_734_125_6;
+    const C2: f64 = 6.077_100_506_506_192e-11;
+    const S: [f64; 6] = [
+        1.589_623_015_765_465_6e-10,
+        -2.505_074_776_285_780_7e-8,
+        2.755_731_362_138_572_2e-6,
+        -1.984_126_982_958_954e-4,
+        8.333_333_333_322_118e-3,
+        -1.666_666_666_666_663e-1,
+    ];
+    const C: [f64; 6] = [
+        -1.135_853_652_138_768_2e-11,
+        2.087_570_084_197_473e-9,
+        -2.755_731_417_929_674e-7,
+        2.480_158_728_885_170_4e-5,
+        -1.388_888_888_887_305_6e-3,
+        4.166_666_666_666_659_5e-2,
+    ];
+    if x.is_nan() || x.abs() > BOUNDED_TRIG_RANGE as f64 {
+        return (f64::NAN, f64::NAN);
     }
+    let t = x * core::f64::consts::FRAC_2_PI;
+    // round half away from zero; |t| <= 652, so the cast is exact
+    let k = (t + 0.5f64.copysign(t)) as i32;
+    let kf = k as f64;
+    let r = (x - kf * C1) - kf * C2;
+    let z = r * r;
+    let p = ((((S[0] * z + S[1]) * z + S[2]) * z + S[3]) * z + S[4]) * z + S[5];
+    let q = ((((C[0] * z + C[1]) * z + C[2]) * z + C[3]) * z + C[4]) * z + C[5];
+    by_quadrant(k, r + r * z * p, 1.0 - (0.5 * z - z * z * q))
 }
 
 impl Real for f64 {
@@ -108,7 +175,7 @@ impl Real for f64 {
     }
     #[inline]
     fn bounded_sin_cos(self) -> (Self, Self) {
-        nalgebra::ComplexField::sin_cos(self)
+        bounded_sin_cos_f64(self)
     }
 }
 
@@ -168,6 +235,39 @@ mod tests {
         assert!(abs > 1e-9, "suspiciously exact: {abs:e}");
     }
 
+    /// Against `std`'s `f64` `sin_cos`: every `2^44`th `f64` of `[0, 1024]`
+    /// (about 260 000, every binade) and a uniform grid of 2^21 + 1 points
+    /// on `[-1024, 1024]` (every quarter turn, at 3 200 points each), both
+    /// signs: the largest absolute error, and for `|x| < 16` the error in
+    /// ulps of results above 2^-10 (as for `f32`: near a zero of a large
+    /// argument the reduction's absolute error dominates any ulp figure).
+    /// `std`'s own error (under an ulp) is in these figures. Measured: 1.1e-16
+    /// absolute, 1 ulp.
+    #[test]
+    fn bounded_sin_cos_f64_is_accurate_over_its_range() {
+        let (mut abs, mut ulps) = (0.0f64, 0.0f64);
+        let range = BOUNDED_TRIG_RANGE as f64;
+        let top = range.to_bits();
+        let binades = (0..=top).step_by(1 << 44).map(f64::from_bits);
+        let grid = (0..=1u32 << 21).map(|i| i as f64 * (range / (1u32 << 21) as f64));
+        for x in binades.chain(grid).flat_map(|x| [x, -x]) {
+            let (s, c) = bounded_sin_cos_f64(x);
+            let (ws, wc) = x.sin_cos();
+            for (got, want) in [(s, ws), (c, wc)] {
+                let e = (got - want).abs();
+                abs = abs.max(e);
+                if want.abs() > 1.0 / 1024.0 && x.abs() < 16.0 {
+                    let ulp = f64::EPSILON * 2f64.powi(want.abs().log2().floor() as i32);
+                    ulps = ulps.max(e / ulp);
+                }
+            }
+        }
+        // an ulp of a result in 0.5..1; the reduction adds under 3e-24
+        assert!(abs <= f64::EPSILON / 2.0, "max abs error {abs:e}");
+        assert!(ulps <= 1.0, "max error {ulps} ulp");
+        assert!(abs > 0.0, "suspiciously exact: {abs:e}");
+    }
+
     #[test]
     fn beyond_the_range_is_nan() {
         for x in [
@@ -182,7 +282,21 @@ mod tests {
         }
         let (s, c) = bounded_sin_cos_f32(BOUNDED_TRIG_RANGE);
         assert!((s as f64 - 1024f64.sin()).abs() < 1e-7 && (c as f64 - 1024f64.cos()).abs() < 1e-7);
-        // f64 is libm's, bit for bit
-        assert_eq!(1.3f64.bounded_sin_cos(), 1.3f64.sin_cos());
+        let top = BOUNDED_TRIG_RANGE as f64;
+        for x in [
+            f64::from_bits(top.to_bits() + 1),
+            -2000.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            let (s, c) = bounded_sin_cos_f64(x);
+            assert!(s.is_nan() && c.is_nan(), "{x}");
+        }
+        let (s, c) = bounded_sin_cos_f64(top);
+        assert!((s - top.sin()).abs() <= f64::EPSILON && (c - top.cos()).abs() <= f64::EPSILON);
+        // each precision's Real::bounded_sin_cos is its bounded function
+        assert_eq!(1.3f64.bounded_sin_cos(), bounded_sin_cos_f64(1.3));
+        assert_eq!(1.3f32.bounded_sin_cos(), bounded_sin_cos_f32(1.3));
     }
 }

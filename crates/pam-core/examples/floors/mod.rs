@@ -295,7 +295,8 @@ impl<T: Real> FloorEstimator<T> {
     #[inline(always)]
     fn update(&mut self, meas: &Measurements<T>) -> FloorEstimate<T> {
         let (_, velocity, acc) = self.angle.update(meas.angle);
-        let (s, c) = meas.angle.sin_cos();
+        // the kernel's own sin/cos: a floor is a lower bound of the same computation
+        let (s, c) = meas.angle.bounded_sin_cos();
         let static_torque = self.sin_gain * s - self.cos_gain * c;
         let dq = self.r_over_l0 * (meas.angle - self.theta_c);
         let pressure = self.radius

@@ -380,7 +380,12 @@ impl<T: Real> ArmConfig<T> {
     /// with `L sin(theta - beta) = x sin(theta) - y cos(theta)`. The muscles
     /// must supply this much lifting torque to hold the arm still.
     pub fn gravity_torque(&self, angle: T) -> T {
-        let (s, c) = angle.bounded_sin_cos();
+        self.gravity_torque_at(angle.bounded_sin_cos())
+    }
+
+    /// [`ArmConfig::gravity_torque`] from the angle's `(sin, cos)`.
+    #[inline]
+    fn gravity_torque_at(&self, (s, c): (T, T)) -> T {
         let [xa, ya] = self.arm_cog;
         let [xt, yt] = self.tip_position;
         self.effective_gravity()
@@ -645,7 +650,17 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Plant<T> for Rig<T, M, G> 
         let muscles = self
             .joint
             .rates(angle, velocity, [x[2], x[3], x[4], x[5]], *valve_volts);
-        let accel = (c.arm.gravity_torque(angle) + muscles.torque - c.arm.friction * velocity
+        // An error-controlled step's trial stages can reach any angle (a step
+        // across a stiff stop before it is rejected): beyond the bounded
+        // range libm's sin/cos keeps the derivative finite, so the simulator
+        // rejects the trial instead of reading NaN as divergence.
+        let (s, co) = angle.bounded_sin_cos();
+        let trig = if s.is_nan() {
+            nalgebra::ComplexField::sin_cos(angle)
+        } else {
+            (s, co)
+        };
+        let accel = (c.arm.gravity_torque_at(trig) + muscles.torque - c.arm.friction * velocity
             + c.stops.torque(angle, velocity))
             / self.inertia;
         let [p_up, p_down, s_up, s_down] = muscles.rates;
@@ -753,6 +768,20 @@ mod tests {
             let dx = rig.derivatives(&x, &MusclePair { up: 5.0, down: 5.0 });
             prop_assert!(dx[1].abs() < 1e-6, "accel {}", dx[1]);
             prop_assert!(dx[2].abs() < 1e-6 && dx[3].abs() < 1e-6);
+        }
+    }
+
+    /// Beyond [`crate::real::BOUNDED_TRIG_RANGE`], where the loops' sin/cos
+    /// is NaN, a trial stage still gets a finite derivative, with libm's
+    /// gravity torque.
+    #[test]
+    fn derivatives_are_finite_beyond_the_bounded_trig_range() {
+        let rig = Seed000Rig::new(RigConfig::seed000(3.0).unwrap()).unwrap();
+        for angle in [1024.5, -2000.0, 1e5] {
+            let x = RigState::<f64>::from([angle, 0.0, 3e5, 3e5, 0.0, 0.0]);
+            let d = rig.derivatives(&x, &MusclePair { up: 5.0, down: 5.0 });
+            assert!(d.iter().all(|v: &f64| v.is_finite()), "{angle}: {d}");
+            assert!(rig.config.arm.gravity_torque(angle).is_nan());
         }
     }
 
