@@ -53,19 +53,31 @@ impl<T: Real> Iso6358<T> {
     /// `m' = p_from C rho0 sqrt(T0/Tu)`; subsonic above, times
     /// `sqrt(1 - ((r - b)/(1 - b))^2)`; linear in `1 - r` above
     /// [`LINEARISE_ABOVE_RATIO`]. Negative when `p_to > p_from`.
+    #[inline]
     pub fn mass_flow(&self, p_from: T, p_to: T, temperature: T, opening: T) -> T {
-        if p_to > p_from {
-            return -self.mass_flow(p_to, p_from, temperature, opening);
+        // the law from the higher pressure, negated for a reverse flow (not
+        // by recursion, which would keep it from being inlined)
+        let reverse = p_to > p_from;
+        let (high, low) = if reverse {
+            (p_to, p_from)
+        } else {
+            (p_from, p_to)
+        };
+        let flow = if high <= T::zero() || opening <= T::zero() {
+            T::zero()
+        } else {
+            let choked = high
+                * self.conductance
+                * opening
+                * self.reference_density
+                * (self.reference_temperature / temperature).sqrt();
+            choked * self.flow_factor(low / high)
+        };
+        if reverse {
+            -flow
+        } else {
+            flow
         }
-        if p_from <= T::zero() || opening <= T::zero() {
-            return T::zero();
-        }
-        let choked = p_from
-            * self.conductance
-            * opening
-            * self.reference_density
-            * (self.reference_temperature / temperature).sqrt();
-        choked * self.flow_factor(p_to / p_from)
     }
 
     /// The subsonic reduction factor at pressure ratio `r` (0..1).
