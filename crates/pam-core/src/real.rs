@@ -149,10 +149,12 @@ pub fn bounded_sin_cos_f64(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() > BOUNDED_TRIG_RANGE as f64 {
         return (f64::NAN, f64::NAN);
     }
-    let t = x * core::f64::consts::FRAC_2_PI;
-    // round half away from zero; |t| <= 652, so the cast is exact
-    let k = (t + 0.5f64.copysign(t)) as i32;
-    let kf = k as f64;
+    // adding 1.5 * 2^52 rounds |t| < 2^51 to the nearest integer, which the
+    // sum holds in its low bits
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let shifted = x * core::f64::consts::FRAC_2_PI + ROUND;
+    let kf = shifted - ROUND;
+    let k = shifted.to_bits() as i32;
     let r = (x - kf * C1) - kf * C2;
     let z = r * r;
     let p = ((((S[0] * z + S[1]) * z + S[2]) * z + S[3]) * z + S[4]) * z + S[5];
