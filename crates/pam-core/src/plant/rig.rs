@@ -377,30 +377,44 @@ impl<T: Real> ArmConfig<T> {
 
     /// Static gravity torque in the `theta` direction (N*m), seed 000
     /// eq. (15): `S = g [m L sin(theta - beta) + m_p L_p sin(theta - beta_p)]`
-    /// with `L sin(theta - beta) = x sin(theta) - y cos(theta)`. The muscles
-    /// must supply this much lifting torque to hold the arm still.
+    /// with `L sin(theta - beta) = x sin(theta) - y cos(theta)`, summed as
+    /// `G_s sin(theta) - G_c cos(theta)` ([`ArmConfig::gravity_gains`]). The
+    /// muscles must supply this much lifting torque to hold the arm still.
+    // always: LLVM kept it out of the hybrid tick (+28 instructions a tick)
+    #[inline(always)]
     pub fn gravity_torque(&self, angle: T) -> T {
-        self.gravity_torque_at(angle.bounded_sin_cos())
+        gravity_torque_of(self.gravity_gains(), angle.bounded_sin_cos())
     }
 
-    /// [`ArmConfig::gravity_torque`] from the angle's `(sin, cos)`.
+    /// `[G_s, G_c] = g [m x + m_p x_p, m y + m_p y_p]` (N*m): eq. (15)'s
+    /// moments of the arm and tip masses in the arm frame, so that `S =
+    /// G_s sin(theta) - G_c cos(theta)`. A [`Rig`] forms them once.
     #[inline]
-    fn gravity_torque_at(&self, (s, c): (T, T)) -> T {
+    pub fn gravity_gains(&self) -> [T; 2] {
+        let g = self.effective_gravity();
         let [xa, ya] = self.arm_cog;
         let [xt, yt] = self.tip_position;
-        self.effective_gravity()
-            * (self.arm_mass * (xa * s - ya * c) + self.tip_mass * (xt * s - yt * c))
+        [
+            g * (self.arm_mass * xa + self.tip_mass * xt),
+            g * (self.arm_mass * ya + self.tip_mass * yt),
+        ]
     }
 
     /// Potential energy (J) relative to the pivot height: the negative
-    /// integral of [`ArmConfig::gravity_torque`].
+    /// integral of [`ArmConfig::gravity_torque`], `G_s cos(theta) + G_c
+    /// sin(theta)`.
     pub fn potential_energy(&self, angle: T) -> T {
         let (s, c) = angle.bounded_sin_cos();
-        let [xa, ya] = self.arm_cog;
-        let [xt, yt] = self.tip_position;
-        self.effective_gravity()
-            * (self.arm_mass * (xa * c + ya * s) + self.tip_mass * (xt * c + yt * s))
+        let [gs, gc] = self.gravity_gains();
+        gs * c + gc * s
     }
+}
+
+/// Eq. (15)'s gravity torque (N*m) from the gains `[G_s, G_c]` and the
+/// angle's `(sin, cos)`.
+#[inline]
+fn gravity_torque_of<T: Real>([gs, gc]: [T; 2], (s, c): (T, T)) -> T {
+    gs * s - gc * c
 }
 
 /// Upper and lower limit stops: stiff one-sided spring-dampers. The lower
@@ -493,6 +507,7 @@ impl<T: Real, M, G> RigConfig<T, M, G> {
 pub struct Rig<T, M, G> {
     config: RigConfig<T, M, G>,
     inertia: T,
+    gravity: [T; 2],
     joint: MuscleJoint<T, M, G>,
 }
 
@@ -515,6 +530,7 @@ impl<T: Real, M: MuscleModel<T> + Copy, G: JointGeometry<T> + Copy> Rig<T, M, G>
         )?;
         Ok(Self {
             inertia: arm.inertia(),
+            gravity: arm.gravity_gains(),
             config,
             joint,
         })
@@ -660,7 +676,8 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Plant<T> for Rig<T, M, G> 
         } else {
             (s, co)
         };
-        let accel = (c.arm.gravity_torque_at(trig) + muscles.torque - c.arm.friction * velocity
+        let accel = (gravity_torque_of(self.gravity, trig) + muscles.torque
+            - c.arm.friction * velocity
             + c.stops.torque(angle, velocity))
             / self.inertia;
         let [p_up, p_down, s_up, s_down] = muscles.rates;
@@ -786,6 +803,23 @@ mod tests {
     }
 
     proptest! {
+        /// The folded sum of eq. (15) against the equation as printed,
+        /// `g [m (x sin - y cos) + m_p (x_p sin - y_p cos)]` with `std`'s
+        /// sin/cos. They round differently: on terms below `M = g (m (|x| +
+        /// |y|) + m_p (|x_p| + |y_p|))` the printed form rounds at most 4
+        /// times along any path (4 eps M), the folded one 3 (3 eps M), and
+        /// the bounded sin/cos is within eps/2 of `std`'s (eps M): 8 eps M.
+        #[test]
+        fn folded_gravity_torque_is_eq_15(angle in -7.0f64..7.0, tip in 0.0f64..8.0) {
+            let arm = ArmConfig::seed000(tip);
+            let (s, c) = angle.sin_cos();
+            let ([xa, ya], [xt, yt]) = (arm.arm_cog, arm.tip_position);
+            let printed = arm.gravity * (arm.arm_mass * (xa * s - ya * c) + arm.tip_mass * (xt * s - yt * c));
+            let m = arm.gravity * (arm.arm_mass * (xa.abs() + ya.abs()) + arm.tip_mass * (xt.abs() + yt.abs()));
+            let e = (arm.gravity_torque(angle) - printed).abs();
+            prop_assert!(e <= 8.0 * f64::EPSILON * m, "{e:e} against M = {m}");
+        }
+
         #[test]
         fn f32_derivatives_track_f64(angle_deg in 5.0f64..65.0, omega in -2.0f64..2.0,
             p_up in 1.0e5f64..7.0e5, p_down in 1.0e5f64..7.0e5, u_up in 0.0f64..10.0, u_down in 0.0f64..10.0) {
