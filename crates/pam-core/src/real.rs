@@ -103,7 +103,7 @@ pub fn bounded_sin_cos_f32(x: f32) -> (f32, f32) {
 }
 
 /// `(sin x, cos x)` in double precision for `|x| <=` [`BOUNDED_TRIG_RANGE`]:
-/// [`bounded_sin_cos_f32`]'s method at `f64`, about a third of libm's
+/// [`bounded_sin_cos_f32`]'s method at `f64`, about half of libm's
 /// `sincos` in instructions (`docs/performance-sim.md`).
 ///
 /// Reduction by `pi/2` with Cody & Waite's two-constant split (W. J. Cody
@@ -113,8 +113,8 @@ pub fn bounded_sin_cos_f32(x: f32) -> (f32, f32) {
 /// for `|k| < 2^22`) and `C2` its tail `pi/2 - C1` rounded to `f64`
 /// (`pio2_1t`). `x - k C1` is exact (Sterbenz: `x` lies within a factor
 /// of 2 of `k C1` for `k != 0`), and for `|x| <= 1024` (`|k| <= 652`) the
-/// split adds at most `652 |pi/2 - C1 - C2| = 2.3e-24` rad, so `r` is
-/// within half an ulp of itself. Then the minimax polynomials of Cephes'
+/// split adds at most `652 |pi/2 - C1 - C2| = 2.3e-24` rad: `r` is the
+/// reduced argument to within half its ulp. Then the minimax polynomials of Cephes'
 /// double `sin`/`cos` (S. L. Moshier, *Methods and Programs for
 /// Mathematical Functions*, 1989, section 6.2; `sin.c`'s `sincof`,
 /// `coscof`) on `|r| <= pi/4`: `sin r = r + r z P(z)`, `cos r = 1 - z/2 +
