@@ -18,7 +18,7 @@ REFERENCE_DT = 1e-6
 #: Largest |angle error| (rad) and |pressure error| (Pa) of the default
 #: against the reference, measured (docs/performance-sim.md) and rounded
 #: up by 10 %: a worse integrator fails here.
-DEFAULT_BOUNDS = {"fig8": (7.6e-10, 0.0019), "collision": (3.7e-8, 0.010)}
+DEFAULT_BOUNDS = {"fig8": (1.85e-10, 0.0014), "collision": (3.7e-8, 0.0083)}
 #: RK4 at 0.1 ms, the default before: the errors it was measured at.
 RK4_ERRORS = {"fig8": (4.57e-9, 0.051), "collision": (1.67e-5, 14.3)}
 

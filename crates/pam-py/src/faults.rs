@@ -630,6 +630,24 @@ impl Plant<f64> for FaultyRig {
     /// The rig's derivatives with a stuck valve's voltage in place of the
     /// command.
     fn derivatives(&self, state: &Self::State, volts: &MusclePair<f64>) -> Self::State {
+        self.active().derivatives(state, &self.valve_volts(volts))
+    }
+    /// The rig's spools on the same voltages.
+    fn closed_form(
+        &self,
+        from: &Self::State,
+        volts: &MusclePair<f64>,
+        t: f64,
+        state: &mut Self::State,
+    ) -> bool {
+        self.active()
+            .closed_form(from, &self.valve_volts(volts), t, state)
+    }
+}
+
+impl FaultyRig {
+    /// The voltages the valves see: a stuck valve's in place of the command.
+    fn valve_volts(&self, volts: &MusclePair<f64>) -> MusclePair<f64> {
         let mut volts = *volts;
         for f in self.faults.iter().filter(|f| f.on) {
             match (f.target, f.value) {
@@ -638,7 +656,7 @@ impl Plant<f64> for FaultyRig {
                 _ => {}
             }
         }
-        self.active().derivatives(state, &volts)
+        volts
     }
 }
 
@@ -657,7 +675,7 @@ impl Simulated<f64> for FaultyRig {
     fn after_step(&mut self, state: &Self::State) {
         self.each_rig(|r| r.after_step(state));
     }
-    fn turn_within(
+    fn event_within(
         &self,
         from: &Self::State,
         from_rate: &Self::State,
@@ -665,7 +683,7 @@ impl Simulated<f64> for FaultyRig {
         to_rate: &Self::State,
         dt: f64,
     ) -> Option<f64> {
-        self.active().turn_within(from, from_rate, to, to_rate, dt)
+        self.active().event_within(from, from_rate, to, to_rate, dt)
     }
     fn fastest_time_constant(&self) -> Option<f64> {
         self.rig.fastest_time_constant()
@@ -768,7 +786,7 @@ impl<const N: usize> Simulated<f64> for FaultyArm<N> {
     fn after_step(&mut self, state: &Self::State) {
         self.arm.after_step(state);
     }
-    fn turn_within(
+    fn event_within(
         &self,
         from: &Self::State,
         from_rate: &Self::State,
@@ -776,7 +794,7 @@ impl<const N: usize> Simulated<f64> for FaultyArm<N> {
         to_rate: &Self::State,
         dt: f64,
     ) -> Option<f64> {
-        self.arm.turn_within(from, from_rate, to, to_rate, dt)
+        self.arm.event_within(from, from_rate, to, to_rate, dt)
     }
     fn fastest_time_constant(&self) -> Option<f64> {
         self.arm.fastest_time_constant()

@@ -124,6 +124,35 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> MuscleJoint<T, M, G> {
         }
     }
 
+    /// Where, as a fraction of a step of `dt` seconds in `(after, 1)`,
+    /// the first hysteresis element of either muscle breaks away
+    /// ([`MaxwellSlip::break_away_within`]), the joint moving from `angle`
+    /// (rad) at `velocity` (rad/s) to `to_angle` at `to_velocity`; `None`
+    /// without hysteresis.
+    pub fn break_away_within(
+        &self,
+        (angle, velocity): (T, T),
+        (to_angle, to_velocity): (T, T),
+        dt: T,
+        after: T,
+    ) -> Option<T> {
+        let h = self.hysteresis.as_ref()?;
+        let g = &self.config.geometry;
+        let (x0, x1) = (
+            self.elongations(g.contractions(angle)),
+            self.elongations(g.contractions(to_angle)),
+        );
+        let (m0, m1) = (
+            self.elongations(g.contraction_rates(angle, velocity * dt)),
+            self.elongations(g.contraction_rates(to_angle, to_velocity * dt)),
+        );
+        let up = h.up.break_away_within(x0.up, m0.up, x1.up, m1.up, after);
+        let down = h
+            .down
+            .break_away_within(x0.down, m0.down, x1.down, m1.down, after);
+        up.into_iter().chain(down).reduce(|a, b| a.min(b))
+    }
+
     /// Muscle elongations `x = L - L0 = -L0 q` (m), the hysteresis input.
     fn elongations(&self, q: MusclePair<T>) -> MusclePair<T> {
         let l0 = self.config.muscle.rest_length();

@@ -48,6 +48,7 @@ use crate::plant::stops::LimitStops;
 use crate::real::Real;
 use crate::sim::integrate::{sign_change_within, Plant};
 use crate::sim::simulator::Simulated;
+use crate::sim::simulator::EVENT_MARGIN;
 use crate::sim::trace::{Row, Signal};
 use nalgebra::{SMatrix, SVector, Vector3};
 
@@ -595,8 +596,10 @@ impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
         self.move_environments(state, Environment::advance);
     }
     /// The earliest turn of a muscle joint with hysteresis (its velocity
-    /// changes sign) within the step.
-    fn turn_within(
+    /// changes sign) within the step. Not the rig's other events (spools
+    /// closing, elements breaking away): the arm integrates its spools
+    /// numerically, so they keep its error-controlled steps short anyway.
+    fn event_within(
         &self,
         from: &ArmState<T, N>,
         from_rate: &ArmState<T, N>,
@@ -617,6 +620,7 @@ impl<T: Real, const N: usize> Simulated<T> for Arm<T, N> {
             .filter_map(|((_, (&v0, &a0)), (&v1, &a1))| {
                 sign_change_within(v0, a0 * dt, v1, a1 * dt)
             })
+            .filter(|&theta| theta > T::lit(EVENT_MARGIN))
             .reduce(|a, b| a.min(b))
     }
     /// The fastest of the muscle valves' spool lags, the motors' torque
@@ -748,7 +752,7 @@ mod tests {
                 from_rate[(1, k)] = -2.0;
                 to_rate[(1, k)] = -2.0;
             }
-            arm.turn_within(&from, &from_rate, &to, &to_rate, dt)
+            arm.event_within(&from, &from_rate, &to, &to_rate, dt)
         };
         // joints 0 and 3 are muscles (turning at 3/4 and 1/2), joint 2 a motor (1/4)
         let theta = turning([0.75, 2.0, 0.25, 0.5, 2.0, 2.0, 2.0]).unwrap();

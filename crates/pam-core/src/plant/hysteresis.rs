@@ -42,6 +42,7 @@
 
 use crate::error::{positive, Error};
 use crate::real::Real;
+use crate::sim::integrate::sign_change_within;
 
 /// Validated parameters of an `N`-element Maxwell-slip model.
 #[derive(Copy, Clone, Debug, PartialEq)]
@@ -211,6 +212,39 @@ impl<T: Real, const N: usize> MaxwellSlip<T, N> {
         }
     }
 
+    /// Where, as a fraction of a step in `(after, 1)`, the first element
+    /// that is elastic at the step's start breaks away, the displacement
+    /// following the cubic Hermite through `from` and `to` (m) with slopes
+    /// `from_slope` and `to_slope` (m per step; [`sign_change_within`]):
+    /// the force's kink there. Only elements that end the step beyond
+    /// their break-away displacement are looked at; one that goes past and
+    /// back within the step also turns round, where the step ends anyway.
+    pub fn break_away_within(
+        &self,
+        from: T,
+        from_slope: T,
+        to: T,
+        to_slope: T,
+        after: T,
+    ) -> Option<T> {
+        self.slip_points
+            .iter()
+            .zip(self.config.slip.iter())
+            .filter(|(s, d)| (from - **s).abs() < **d)
+            .filter_map(|(s, d)| {
+                let edge = if to - *s > *d {
+                    *s + *d
+                } else if to - *s < -*d {
+                    *s - *d
+                } else {
+                    return None;
+                };
+                sign_change_within(from - edge, from_slope, to - edge, to_slope)
+            })
+            .filter(|&theta| theta > after)
+            .reduce(|a, b| a.min(b))
+    }
+
     /// Unloads every element at displacement `x` (m): `F_h(x) = 0`. A
     /// non-finite `x` leaves the state unchanged.
     pub fn relax(&mut self, x: T) {
@@ -265,6 +299,46 @@ mod tests {
         }
         let c32 = MaxwellSlipConfig::<f32, 4>::seed000();
         assert!((c32.band() - 40.0).abs() < 1e-5);
+    }
+
+    /// Relaxed at 0, moved at a steady rate from 0.1 mm to 0.5 mm: the
+    /// first element (0.28 mm) breaks away at (0.28 - 0.1) / 0.4 of the
+    /// step, and its force has its kink there.
+    #[test]
+    fn the_first_element_to_break_away_within_a_step() {
+        let h = seed();
+        let (from, to) = (0.1e-3, 0.5e-3);
+        let slope = to - from;
+        let theta = h
+            .break_away_within(from, slope, to, slope, 0.01)
+            .unwrap_or(f64::NAN);
+        let want = (SEED000_SLIP_DISPLACEMENT[0] - from) / slope;
+        assert!((theta - want).abs() < 1e-7, "{theta} vs {want}");
+        let at = |t: f64| h.force(from + t * slope);
+        let (dt, k) = (1e-4, h.config().stiffness()[0]);
+        let (before, after) = (at(want) - at(want - dt), at(want + dt) - at(want));
+        assert!(
+            (before - after - k * dt * slope).abs() < 1e-6 * before.abs(),
+            "the kink"
+        );
+        // already past the fraction asked for, back the other way, or not reaching it
+        assert_eq!(
+            h.break_away_within(from, slope, to, slope, want + 0.01),
+            None
+        );
+        assert_eq!(
+            h.break_away_within(from, -slope, from - 0.1e-3, -slope, 0.01),
+            None
+        );
+        assert_eq!(
+            h.break_away_within(from, 0.1e-3, 0.2e-3, 0.1e-3, 0.01),
+            None
+        );
+        // a slide committed at the edge is not elastic: no break-away at its start
+        let mut slid = seed();
+        slid.advance(0.6e-3);
+        let edge = slid.break_away_within(0.6e-3, 0.1e-3, 0.7e-3, 0.1e-3, 0.01);
+        assert_eq!(edge, None, "the saturated elements stay saturated");
     }
 
     #[test]

@@ -193,6 +193,33 @@ impl<T: Real> ValveConfig<T> {
         (self.spool_command(volts) - spool) / self.spool_time_constant
     }
 
+    /// The fraction `e^(-t / tau)` of a spool's distance to its command
+    /// left after `t` seconds of the lag ([`Self::spool_after`]).
+    pub fn spool_decay(&self, t: T) -> T {
+        (-t / self.spool_time_constant).exp()
+    }
+
+    /// How long (s) a spool at `spool` moving at `rate` (1/s, its lag's
+    /// rate toward a held command) takes to reach the closed position, if
+    /// its lag crosses it: the command is `c = spool + tau rate`, and
+    /// `s(t) = 0` at `t = tau ln((c - s0) / c)` when `s0` and `c` lie on
+    /// opposite sides. There the flow law has a kink (fill and exhaust
+    /// openings meet, [`Self::chamber_flow`]).
+    pub fn closing_time(&self, spool: T, rate: T) -> Option<T> {
+        let command = spool + self.spool_time_constant * rate;
+        (spool * command < T::zero())
+            .then(|| self.spool_time_constant * ((command - spool) / command).ln())
+    }
+
+    /// The spool position once `decay` ([`Self::spool_decay`]) of its
+    /// distance to the command of `volts` is left, from `spool`: the
+    /// closed form of [`Self::spool_rate`]'s lag with the command `c` held,
+    /// `s(t) = c + (s0 - c) e^(-t / tau)`.
+    pub fn spool_after(&self, spool: T, volts: T, decay: T) -> T {
+        let command = self.spool_command(volts);
+        command + (spool - command) * decay
+    }
+
     /// Net mass flow (kg/s) into a chamber at absolute pressure `p` with
     /// the spool at `spool`, fed from `supply` and exhausting to
     /// `atmosphere` (absolute Pa, air at `temperature` K).
@@ -374,6 +401,34 @@ mod tests {
         assert_eq!(v.spool_command(10.0), 1.0);
         assert_eq!(v.spool_command(0.0), -1.0);
         assert_eq!(v.spool_command(20.0), 1.0);
+    }
+
+    /// The closed form is the lag's solution (against RK4 at a fine step),
+    /// and the closing time is where it crosses zero.
+    #[test]
+    fn the_spool_lag_in_closed_form_and_its_closing_time() {
+        let v = ValveConfig::<f64>::mpye_5_1_8_hf().unwrap();
+        let (s0, volts, t) = (-0.6, 8.0, 4e-3);
+        let (mut s, n) = (s0, 4000);
+        let h = t / n as f64;
+        for _ in 0..n {
+            let k1 = v.spool_rate(s, volts);
+            let k2 = v.spool_rate(s + 0.5 * h * k1, volts);
+            let k3 = v.spool_rate(s + 0.5 * h * k2, volts);
+            let k4 = v.spool_rate(s + h * k3, volts);
+            s += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        let exact = v.spool_after(s0, volts, v.spool_decay(t));
+        assert!((exact - s).abs() < 1e-14, "{exact} vs {s}");
+        let closing = v
+            .closing_time(s0, v.spool_rate(s0, volts))
+            .unwrap_or(f64::NAN);
+        assert!(closing > 0.0 && closing < t, "{closing}");
+        assert!(v.spool_after(s0, volts, v.spool_decay(closing)).abs() < 1e-15);
+        // toward a command on its own side, or from closed: no crossing
+        assert_eq!(v.closing_time(0.3, v.spool_rate(0.3, 8.0)), None);
+        assert_eq!(v.closing_time(0.0, v.spool_rate(0.0, 8.0)), None);
+        assert_eq!(v.closing_time(-0.3, v.spool_rate(-0.3, 5.0)), None);
     }
 
     #[test]

@@ -31,6 +31,7 @@ use crate::presets::seed000::SEED000_ELEMENTS;
 use crate::real::Real;
 use crate::sim::integrate::{sign_change_within, Plant};
 use crate::sim::simulator::Simulated;
+use crate::sim::simulator::EVENT_MARGIN;
 use crate::sim::trace::{Row, Signal};
 use nalgebra::SVector;
 
@@ -683,6 +684,22 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Plant<T> for Rig<T, M, G> 
         let [p_up, p_down, s_up, s_down] = muscles.rates;
         RigState::from([velocity, accel, p_up, p_down, s_up, s_down])
     }
+
+    /// The valve spools: their lag toward the held command has a closed
+    /// form ([`ValveConfig::spool_after`]), and they depend on nothing else.
+    fn closed_form(
+        &self,
+        from: &RigState<T>,
+        valve_volts: &MusclePair<T>,
+        t: T,
+        state: &mut RigState<T>,
+    ) -> bool {
+        let valve = &self.config.valve;
+        let decay = valve.spool_decay(t);
+        state[4] = valve.spool_after(from[4], valve_volts.up, decay);
+        state[5] = valve.spool_after(from[5], valve_volts.down, decay);
+        true
+    }
 }
 
 /// The rig in the simulator: the encoder, pressure and load-cell readings;
@@ -723,9 +740,11 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Simulated<T> for Rig<T, M,
     fn after_step(&mut self, state: &RigState<T>) {
         self.advance_hysteresis(state);
     }
-    /// With hysteresis: where the angular velocity changes sign (the
-    /// muscles' elongation turns round).
-    fn turn_within(
+    /// The first of: a valve spool crossing its closed position (the flow
+    /// law's kink, [`ValveConfig::closing_time`]); with hysteresis, the
+    /// angular velocity changing sign (the muscles' elongation turns
+    /// round) and a hysteresis element breaking away.
+    fn event_within(
         &self,
         from: &RigState<T>,
         from_rate: &RigState<T>,
@@ -733,8 +752,23 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Simulated<T> for Rig<T, M,
         to_rate: &RigState<T>,
         dt: T,
     ) -> Option<T> {
-        self.hysteresis()?;
-        sign_change_within(from[1], from_rate[1] * dt, to[1], to_rate[1] * dt)
+        let after = T::lit(EVENT_MARGIN);
+        let within = |theta: T| theta > after && theta < T::one();
+        let valve = &self.config.valve;
+        let closing = [(from[4], from_rate[4]), (from[5], from_rate[5])]
+            .into_iter()
+            .filter_map(|(spool, rate)| valve.closing_time(spool, rate))
+            .map(|t| t / dt)
+            .filter(|&theta| within(theta));
+        let memory = self.hysteresis().and_then(|_| {
+            let turn = sign_change_within(from[1], from_rate[1] * dt, to[1], to_rate[1] * dt)
+                .filter(|&theta| within(theta));
+            let slip = self
+                .joint
+                .break_away_within((from[0], from[1]), (to[0], to[1]), dt, after);
+            turn.into_iter().chain(slip).reduce(|a, b| a.min(b))
+        });
+        closing.chain(memory).reduce(|a, b| a.min(b))
     }
     /// The valves' spool lag (seed 000's MPYE: 2.5 ms).
     fn fastest_time_constant(&self) -> Option<T> {
@@ -980,6 +1014,36 @@ mod tests {
         );
     }
 
+    /// A spool closing within the step is an event with or without
+    /// hysteresis; with it, so is the arm turning round.
+    #[test]
+    fn events_are_the_spools_closing_and_the_arm_turning() {
+        let rig = Seed000Rig::new(RigConfig::seed000(3.0).unwrap()).unwrap();
+        let (mut x, _) = rig.equilibrium(40f64.to_radians(), 3e5).unwrap();
+        x[4] = -0.3;
+        let volts = MusclePair { up: 8.0, down: 5.0 };
+        let rate = rig.derivatives(&x, &volts);
+        let valve = &rig.config().valve;
+        let closing = valve.closing_time(-0.3, rate[4]).unwrap_or(f64::NAN);
+        let dt = 4.0 * closing;
+        let theta = rig.event_within(&x, &rate, &x, &rate, dt);
+        assert_eq!(theta, Some(closing / dt));
+        assert_eq!(rig.event_within(&x, &rate, &x, &rate, 0.5 * closing), None);
+        let mut with = RigConfig::seed000(3.0).unwrap();
+        with = with.with_hysteresis(crate::plant::hysteresis::MaxwellSlipConfig::seed000());
+        let rig = Seed000Rig::new(with).unwrap();
+        let (x, _) = rig.equilibrium(40f64.to_radians(), 3e5).unwrap();
+        let (mut from, mut to) = (x, x);
+        (from[1], to[1]) = (0.2, -0.2);
+        let (mut from_rate, mut to_rate) =
+            (rig.derivatives(&from, &volts), rig.derivatives(&to, &volts));
+        (from_rate[1], to_rate[1]) = (-40.0, -40.0);
+        let turn = rig
+            .event_within(&from, &from_rate, &to, &to_rate, 0.01)
+            .unwrap_or(f64::NAN);
+        assert!((turn - 0.5).abs() < 1e-6, "{turn}");
+    }
+
     #[test]
     fn gravity_torque_is_minus_potential_gradient() {
         let arm = ArmConfig::seed000(3.0);
@@ -1054,8 +1118,14 @@ mod tests {
             let u = MusclePair { up: 7.0, down: 3.0 };
             let d64 = rig.derivatives(&x64, &u);
             let d32 = r32.derivatives(&x32, &MusclePair { up: 7.0f32, down: 3.0 });
-            for (a, b) in d64.iter().zip(d32.iter()) {
-                prop_assert!((a - *b as f64).abs() < 2e-3 * a.abs().max(1.0), "{a} vs {b}");
+            // A chamber's rate is a difference of flow and volume terms as
+            // large as the faster chamber's rate: f32 rounds them by about
+            // 1e-7 of that (1e-6 allows eight roundings), which a rate near
+            // zero keeps as its absolute error.
+            let chambers = d64[2].abs().max(d64[3].abs());
+            for (i, (a, b)) in d64.iter().zip(d32.iter()).enumerate() {
+                let terms = if i == 2 || i == 3 { 1e-6 * chambers } else { 0.0 };
+                prop_assert!((a - *b as f64).abs() < 2e-3 * a.abs().max(1.0) + terms, "{a} vs {b}");
             }
         }
     }

@@ -1,6 +1,7 @@
 //! Continuous plants and their integrators: fixed-step RK4, and the
 //! Dormand-Prince 5(4) pair whose embedded error estimate sizes the step.
 
+use crate::pipeline::finite_all;
 use crate::real::Real;
 use core::ops::{Add, Mul};
 use nalgebra::SMatrix;
@@ -14,6 +15,23 @@ pub trait Plant<T: Real> {
     type Input: Copy;
     /// State derivative `x' = f(x, u)`.
     fn derivatives(&self, state: &Self::State, input: &Self::Input) -> Self::State;
+    /// Sets in `state` the components that have a closed form while the
+    /// input is held and depend on no other component: their values `t`
+    /// seconds after `from`; true when there are any. The default has
+    /// none. The rig's valve spools, a first-order lag toward the held
+    /// command, have one; [`dopri5_step`] then carries them exactly
+    /// through every stage, and their error estimate is zero, so that
+    /// the fastest and most linear part of the plant no longer sizes the
+    /// steps. RK4 ignores it.
+    fn closed_form(
+        &self,
+        _from: &Self::State,
+        _input: &Self::Input,
+        _t: T,
+        _state: &mut Self::State,
+    ) -> bool {
+        false
+    }
 }
 
 /// The largest `dt / tau` at which RK4 integrates a first-order lag of
@@ -88,6 +106,12 @@ mod dp {
     pub const A63: f64 = 46732.0 / 5247.0;
     pub const A64: f64 = 49.0 / 176.0;
     pub const A65: f64 = -5103.0 / 18656.0;
+    /// The stages' times as fractions of the step, `c_i = sum_j a_ij`
+    /// (`c_6 = c_7 = 1`).
+    pub const C2: f64 = 1.0 / 5.0;
+    pub const C3: f64 = 3.0 / 10.0;
+    pub const C4: f64 = 4.0 / 5.0;
+    pub const C5: f64 = 8.0 / 9.0;
     pub const B1: f64 = 35.0 / 384.0;
     pub const B3: f64 = 500.0 / 1113.0;
     pub const B4: f64 = 125.0 / 192.0;
@@ -118,7 +142,11 @@ pub struct Dopri5Step<S> {
 /// One Dormand-Prince 5(4) step of `dt` seconds with the input held, from
 /// `state` whose derivatives are `rate` (the last step's
 /// [`Dopri5Step::rate`], or evaluated afresh when the input changed): six
-/// evaluations of the derivatives, the last one at the new state.
+/// evaluations of the derivatives, the last one at the new state. The
+/// plant's [`Plant::closed_form`] components are set exactly at each
+/// stage's time and at the end, and the error estimate is zero there:
+/// the other components are integrated with those as known functions of
+/// time, which keeps the pair's order.
 pub fn dopri5_step<T: Real, P: Plant<T>>(
     plant: &P,
     state: &P::State,
@@ -128,76 +156,120 @@ pub fn dopri5_step<T: Real, P: Plant<T>>(
 ) -> Dopri5Step<P::State> {
     let w = |c: f64| dt * T::lit(c);
     let x = *state;
+    let stage = |mut y: P::State, c: f64| {
+        plant.closed_form(&x, input, w(c), &mut y);
+        plant.derivatives(&y, input)
+    };
     let k1 = *rate;
-    let k2 = plant.derivatives(&(x + k1 * w(dp::A21)), input);
-    let k3 = plant.derivatives(&(x + k1 * w(dp::A31) + k2 * w(dp::A32)), input);
-    let k4 = plant.derivatives(
-        &(x + k1 * w(dp::A41) + k2 * w(dp::A42) + k3 * w(dp::A43)),
-        input,
+    let k2 = stage(x + k1 * w(dp::A21), dp::C2);
+    let k3 = stage(x + k1 * w(dp::A31) + k2 * w(dp::A32), dp::C3);
+    let k4 = stage(
+        x + k1 * w(dp::A41) + k2 * w(dp::A42) + k3 * w(dp::A43),
+        dp::C4,
     );
-    let k5 = plant.derivatives(
-        &(x + k1 * w(dp::A51) + k2 * w(dp::A52) + k3 * w(dp::A53) + k4 * w(dp::A54)),
-        input,
+    let k5 = stage(
+        x + k1 * w(dp::A51) + k2 * w(dp::A52) + k3 * w(dp::A53) + k4 * w(dp::A54),
+        dp::C5,
     );
-    let k6 = plant.derivatives(
-        &(x + k1 * w(dp::A61)
-            + k2 * w(dp::A62)
-            + k3 * w(dp::A63)
-            + k4 * w(dp::A64)
-            + k5 * w(dp::A65)),
-        input,
+    let k6 = stage(
+        x + k1 * w(dp::A61) + k2 * w(dp::A62) + k3 * w(dp::A63) + k4 * w(dp::A64) + k5 * w(dp::A65),
+        1.0,
     );
-    let high =
+    let mut high =
         x + k1 * w(dp::B1) + k3 * w(dp::B3) + k4 * w(dp::B4) + k5 * w(dp::B5) + k6 * w(dp::B6);
+    let error = |k7: P::State| {
+        k1 * w(dp::E1)
+            + k3 * w(dp::E3)
+            + k4 * w(dp::E4)
+            + k5 * w(dp::E5)
+            + k6 * w(dp::E6)
+            + k7 * w(dp::E7)
+    };
+    let mut low = high;
+    if plant.closed_form(&x, input, dt, &mut high) {
+        // the embedded solution with the same exact components: the
+        // error estimate is zero on them
+        let k7 = plant.derivatives(&high, input);
+        low = low + error(k7) * T::lit(-1.0);
+        plant.closed_form(&x, input, dt, &mut low);
+        return Dopri5Step {
+            state: high,
+            error: high + low * T::lit(-1.0),
+            rate: k7,
+        };
+    }
     let k7 = plant.derivatives(&high, input);
-    let error = k1 * w(dp::E1)
-        + k3 * w(dp::E3)
-        + k4 * w(dp::E4)
-        + k5 * w(dp::E5)
-        + k6 * w(dp::E6)
-        + k7 * w(dp::E7);
     Dopri5Step {
         state: high,
-        error,
+        error: error(k7),
         rate: k7,
     }
 }
 
-/// Where a quantity that changes sign over a step crosses zero, as a
-/// fraction `theta` of the step in `(0, 1)`: the root of its cubic Hermite
-/// interpolant through `from` (`p0`) and `to` (`p1`) with slopes
+/// Where a quantity first changes sign within a step, as a fraction
+/// `theta` of the step in `(0, 1)`: the first sign change of its cubic
+/// Hermite interpolant through `from` (`p0`) and `to` (`p1`) with slopes
 /// `from_slope` (`m0`) and `to_slope` (`m1`) per unit `theta` (the rate
 /// times the step),
 /// `p(theta) = (2t^3 - 3t^2 + 1) p0 + (t^3 - 2t^2 + t) m0 + (3t^2 - 2t^3) p1 + (t^3 - t^2) m1`
 /// (Hairer, Norsett & Wanner, *Solving ODEs I*, section II.6, Hermite
-/// interpolation; third-order accurate in the step), found by 24
-/// bisections (to 6e-8 of the step). `None` unless `from` and `to` have
-/// strictly opposite signs, or for non-finite slopes. A quantity that
-/// changes sign twice within one step is not seen.
+/// interpolation; third-order accurate in the step). The cubic is
+/// monotone between its stationary points (the roots of `p'`, a
+/// quadratic), so the first of those pieces whose ends have strictly
+/// opposite signs holds the first sign change, found by 24 bisections (to
+/// 6e-8 of the step): a quantity that goes through zero and back within
+/// one step is seen, as long as its cubic does. `None` when the cubic
+/// keeps its sign, or for non-finite arguments.
 pub fn sign_change_within<T: Real>(from: T, from_slope: T, to: T, to_slope: T) -> Option<T> {
-    let opposite_signs = from * to < T::zero();
-    if !opposite_signs || !(from_slope - to_slope).is_finite() {
+    if !finite_all([from, from_slope, to, to_slope]) {
         return None;
     }
-    let at = |theta: T| {
-        let (t2, t3) = (theta * theta, theta * theta * theta);
-        let two = T::lit(2.0);
-        let three = T::lit(3.0);
-        from * (two * t3 - three * t2 + T::one())
-            + from_slope * (t3 - two * t2 + theta)
-            + to * (three * t2 - two * t3)
-            + to_slope * (t3 - t2)
-    };
-    let (mut low, mut high) = (T::zero(), T::one());
-    for _ in 0..24 {
-        let mid = (low + high) * T::lit(0.5);
-        if (at(mid) < T::zero()) == (from < T::zero()) {
-            low = mid;
-        } else {
-            high = mid;
+    let (two, three) = (T::lit(2.0), T::lit(3.0));
+    // p = a t^3 + b t^2 + m0 t + p0
+    let a = two * (from - to) + from_slope + to_slope;
+    let b = three * (to - from) - two * from_slope - to_slope;
+    let at = |t: T| ((a * t + b) * t + from_slope) * t + from;
+    // p' = 3 a t^2 + 2 b t + m0: its roots in (0, 1), in order
+    let (mut first, mut second) = (T::one(), T::one());
+    if a != T::zero() {
+        let discriminant = b * b - three * a * from_slope;
+        if discriminant > T::zero() {
+            let root = discriminant.sqrt();
+            let (r1, r2) = ((-b - root) / (three * a), (-b + root) / (three * a));
+            (first, second) = (r1.min(r2), r1.max(r2));
         }
+    } else if b != T::zero() {
+        first = -from_slope / (two * b);
     }
-    Some((low + high) * T::lit(0.5))
+    let inside = |t: T| {
+        if t > T::zero() && t < T::one() {
+            t
+        } else {
+            T::one()
+        }
+    };
+    let (first, second) = (
+        inside(first).min(inside(second)),
+        inside(first).max(inside(second)),
+    );
+    let mut low = T::zero();
+    for high in [first, second, T::one()] {
+        let (p_low, p_high) = (at(low), at(high));
+        if p_low * p_high < T::zero() {
+            let (mut low, mut high) = (low, high);
+            for _ in 0..24 {
+                let mid = (low + high) * T::lit(0.5);
+                if (at(mid) < T::zero()) == (p_low < T::zero()) {
+                    low = mid;
+                } else {
+                    high = mid;
+                }
+            }
+            return Some((low + high) * T::lit(0.5));
+        }
+        low = high;
+    }
+    None
 }
 
 #[cfg(test)]
@@ -255,6 +327,67 @@ mod tests {
         assert!(e1 < est1);
     }
 
+    /// `s' = (c - s) / tau` (a lag toward the held input `c`, with a
+    /// closed form) driving `y' = s`.
+    struct Lag {
+        exact: bool,
+    }
+    const TAU: f64 = 2.5e-3;
+    impl Plant<f64> for Lag {
+        type State = SVector<f64, 2>;
+        type Input = f64;
+        fn derivatives(&self, x: &SVector<f64, 2>, c: &f64) -> SVector<f64, 2> {
+            SVector::<f64, 2>::new(x[1], (c - x[1]) / TAU)
+        }
+        fn closed_form(&self, from: &Self::State, c: &f64, t: f64, x: &mut Self::State) -> bool {
+            if self.exact {
+                x[1] = c + (from[1] - c) * (-t / TAU).exp();
+            }
+            self.exact
+        }
+    }
+
+    /// `y(t) = y0 + c t + (s0 - c) tau (1 - e^(-t/tau))`, `s(t)` the lag's.
+    fn lag_solution(y0: f64, s0: f64, c: f64, t: f64) -> SVector<f64, 2> {
+        let decay = (-t / TAU).exp();
+        SVector::<f64, 2>::new(
+            y0 + c * t + (s0 - c) * TAU * (1.0 - decay),
+            c + (s0 - c) * decay,
+        )
+    }
+
+    #[test]
+    fn closed_form_components_are_exact_with_no_error_and_the_rest_keeps_fifth_order() {
+        let (x0, c) = (SVector::<f64, 2>::new(0.1, -0.4), 0.7);
+        let step = |plant: &Lag, dt: f64| {
+            let rate = plant.derivatives(&x0, &c);
+            dopri5_step(plant, &x0, &rate, &c, dt)
+        };
+        let exact = Lag { exact: true };
+        for dt in [1e-4, 1e-3, 5e-3] {
+            let s = step(&exact, dt);
+            let want = lag_solution(x0[0], x0[1], c, dt);
+            assert_eq!(s.state[1], want[1], "the closed form, bit for bit");
+            assert_eq!(s.error[1], 0.0);
+            assert_eq!(
+                s.rate,
+                exact.derivatives(&s.state, &c),
+                "FSAL at the exact state"
+            );
+            assert!(s.error[0] != 0.0);
+        }
+        // local error of y: O(dt^6) with the exact lag as its input
+        let local =
+            |dt: f64| (step(&exact, dt).state[0] - lag_solution(x0[0], x0[1], c, dt)[0]).abs();
+        let order = (local(2e-3) / local(1e-3)).log2();
+        assert!((order - 6.0).abs() < 0.5, "local order {order}");
+        // ... and far smaller than the numeric lag's at a step past its time constant
+        let numeric = (step(&Lag { exact: false }, 5e-3).state[0]
+            - lag_solution(x0[0], x0[1], c, 5e-3)[0])
+            .abs();
+        assert!(local(5e-3) < numeric / 10.0, "{} vs {numeric}", local(5e-3));
+    }
+
     #[test]
     fn a_sign_change_is_found_where_the_cubic_crosses_zero() {
         // v(t) = cos(t) over [1, 2] crosses zero at pi/2; the cubic
@@ -266,7 +399,17 @@ mod tests {
         // a cubic the interpolant reproduces exactly: v = (theta - 0.3)
         let exact = sign_change_within(-0.3, 1.0, 0.7, 1.0).unwrap_or(f64::NAN);
         assert!((exact - 0.3).abs() < 1e-7, "{exact}");
+        // through zero and back within the step: v = (theta - 0.3)(theta - 0.6),
+        // both ends positive; the first crossing
+        let twice = sign_change_within(0.18, -0.9, 0.28, 1.1).unwrap_or(f64::NAN);
+        assert!((twice - 0.3).abs() < 1e-7, "{twice}");
+        // ... and the same seen from the other sign, a cubic with three roots
+        // v = -(theta - 0.2)(theta - 0.5)(theta - 0.9): v(0) = 0.09 > 0
+        let thrice = sign_change_within(0.09, -0.73, -0.04, -0.53).unwrap_or(f64::NAN);
+        assert!((thrice - 0.2).abs() < 1e-7, "{thrice}");
         assert_eq!(sign_change_within(1.0, -1.0, 0.5, -1.0), None);
+        // a cubic that dips toward zero without reaching it
+        assert_eq!(sign_change_within(0.21, -0.9, 0.31, 1.1), None);
         assert_eq!(sign_change_within(0.0, 1.0, 1.0, 1.0), None);
         assert_eq!(sign_change_within(-1.0, f64::NAN, 1.0, 1.0), None);
     }

@@ -49,13 +49,17 @@ pub trait Simulated<T: Real>: Plant<T> {
     /// same to rounding (a slide dragged along carries the force it
     /// clipped to).
     fn after_step(&mut self, _state: &Self::State) {}
-    /// Where, as a fraction of a step of `dt` seconds from `from` to `to`
-    /// (whose derivatives are `from_rate` and `to_rate`), a displacement
-    /// that [`Simulated::after_step`] commits to memory turns round, if it
-    /// does: hysteresis slides follow it exactly only while it moves one
-    /// way through a step, so the error-controlled stepping ends a step
-    /// there. `None` (the default): no such memory, or no turn.
-    fn turn_within(
+    /// Where, as a fraction in `(EVENT_MARGIN, 1)` of a step of `dt`
+    /// seconds from `from` to `to` (whose derivatives are `from_rate` and
+    /// `to_rate`), the first event lies that a step should not straddle,
+    /// if there is one; the error-controlled stepping ends a step there.
+    /// Events: a displacement that [`Simulated::after_step`] commits to
+    /// memory turns round (hysteresis slides follow it exactly only while
+    /// it moves one way through a step), and a kink of the derivatives (a
+    /// hysteresis element breaking away, a valve spool crossing its closed
+    /// position), which the error estimate of a long step does not see.
+    /// `None` (the default): no such event.
+    fn event_within(
         &self,
         _from: &Self::State,
         _from_rate: &Self::State,
@@ -154,11 +158,10 @@ const SAFETY: f64 = 0.9;
 const SHRINK_MOST: f64 = 0.2;
 const GROW_MOST: f64 = 5.0;
 
-/// The share of a step at whose start a turn of the plant's memory
-/// ([`Simulated::turn_within`]) is taken as the step's start: the step
-/// before it ended at the turn, to the root's accuracy, so cutting again
-/// would only add a sliver of a step.
-pub const TURN_MARGIN: f64 = 0.01;
+/// The share of a step at whose start an event ([`Simulated::event_within`])
+/// is taken as the step's start: the step before it ended at the event, to
+/// the root's accuracy, so cutting again would only add a sliver of a step.
+pub const EVENT_MARGIN: f64 = 0.01;
 
 /// Most plant steps per control tick: far finer than any stiffness here
 /// needs, and a bound that keeps a mistyped `plant_dt` from running for
@@ -390,10 +393,10 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
 
     /// The plant held at `input` over one tick of `ts` seconds by
     /// error-controlled Dormand-Prince 5(4) steps, the last one ending on
-    /// the tick. An accepted step in which the plant's memory turns round
-    /// ([`Simulated::turn_within`], beyond the first [`TURN_MARGIN`] of the
-    /// step) is taken again up to the turn, so that the memory is
-    /// committed there. A state that goes non-finite is
+    /// the tick. An accepted step over which the plant has an event
+    /// ([`Simulated::event_within`]: its memory turns round, or its
+    /// derivatives have a kink) is taken again up to the event, so that
+    /// the memory is committed there and no step straddles a kink. A state that goes non-finite is
     /// `NonFinite("plant_state")`; a tick that needs more than
     /// [`MAX_SUBSTEPS`] tries is `OutOfRange("tolerance")` (too tight for
     /// the scalar's precision).
@@ -411,7 +414,7 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
         let mut t = T::zero();
         let mut h = self.next_step.min(max_step);
         let mut rejected = false;
-        // the step the controller asked for before a step was cut at a turn
+        // the step the controller asked for before a step was cut at an event
         let mut resume = None;
         let mut rate = self.plant.derivatives(state, input);
         for _ in 0..MAX_SUBSTEPS {
@@ -436,10 +439,10 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
             }
             let grown = if rejected { dt } else { dt * factor };
             if resume.is_none() {
-                let turn = self
+                let event = self
                     .plant
-                    .turn_within(state, &rate, &step.state, &step.rate, dt);
-                if let Some(theta) = turn.filter(|&theta| theta > T::lit(TURN_MARGIN)) {
+                    .event_within(state, &rate, &step.state, &step.rate, dt);
+                if let Some(theta) = event {
                     resume = Some(grown);
                     h = dt * theta;
                     continue;
