@@ -67,6 +67,9 @@ OTHERS = [
     ("flagship_second_hysteresis", "second", 1, ("f64", "f32")),
     ("flagship_second_dp5_hysteresis", "second", 1, ("f64",)),
     ("flagship_second_dp5", "second", 1, ("f64",)),
+    # DP5 without hysteresis at 1e-9, the loosest tolerance whose errors all
+    # beat RK4 at 0.1 ms: the row at the same accuracy
+    ("flagship_second_dp5_rk4_accuracy", "second", 1, ("f64",)),
     ("task_pid7", "tick", 20_000, ("f64", "f32")),
     ("admittance7", "tick", 20_000, ("f64", "f32")),
     ("admittance_loop7", "tick", 20_000, ("f64", "f32")),

@@ -21,6 +21,9 @@ REFERENCE_DT = 1e-6
 DEFAULT_BOUNDS = {"fig8": (1.85e-10, 0.0014), "collision": (3.7e-8, 0.0083)}
 #: RK4 at 0.1 ms, the default before: the errors it was measured at.
 RK4_ERRORS = {"fig8": (4.57e-9, 0.051), "collision": (1.67e-5, 14.3)}
+#: The loosest tolerance measured at which every figure beats RK4 at 0.1 ms
+#: (``make instructions``' ``flagship_second_dp5_rk4_accuracy`` row).
+RK4_ACCURACY_TOLERANCE = 1e-9
 
 
 def fig8(**options) -> pam.Run:
@@ -50,6 +53,15 @@ def references() -> dict[str, pam.Run]:
     return {name: scenario(plant_dt=REFERENCE_DT) for name, scenario in SCENARIOS.items()}
 
 
+def rig(hysteresis: bool) -> pam.Rig:
+    return pam.Rig(tip_mass=3.0, hysteresis=hysteresis)
+
+
+@pytest.fixture(scope="module")
+def reference_without_hysteresis() -> pam.Run:
+    return fig8(rig=rig(False), plant_dt=REFERENCE_DT)
+
+
 @pytest.mark.parametrize("name", SCENARIOS)
 def test_the_default_stays_within_its_measured_error(name, references):
     angle, pressure = errors(SCENARIOS[name](), references[name])
@@ -69,11 +81,22 @@ def test_the_default_beats_rk4_at_the_former_default_step(name, references):
 
 
 @pytest.mark.parametrize("hysteresis", [True, False])
-def test_a_tighter_tolerance_moves_toward_the_reference(hysteresis, references):
-    rig = lambda: pam.Rig(tip_mass=3.0, hysteresis=hysteresis)  # noqa: E731
-    reference = references["fig8"] if hysteresis else fig8(rig=rig(), plant_dt=REFERENCE_DT)
-    angle = [errors(fig8(rig=rig(), tolerance=tol), reference)[0] for tol in (1e-7, 1e-9, 1e-11)]
+def test_a_tighter_tolerance_moves_toward_the_reference(hysteresis, references, reference_without_hysteresis):
+    reference = references["fig8"] if hysteresis else reference_without_hysteresis
+    angle = [errors(fig8(rig=rig(hysteresis), tolerance=tol), reference)[0] for tol in (1e-7, 1e-9, 1e-11)]
     assert angle[0] > angle[1] > angle[2], angle
+
+
+def test_the_rk4_accuracy_tolerance_beats_rk4_on_every_figure(references, reference_without_hysteresis):
+    """The instruction count's "same accuracy" row: at this tolerance both
+    scenarios with hysteresis, and the flagship without, are closer to the
+    reference than RK4 at 0.1 ms in angle and in pressure."""
+    runs = [(SCENARIOS[name], references[name], {}) for name in SCENARIOS]
+    runs.append((fig8, reference_without_hysteresis, {"rig": rig(False)}))
+    for scenario, reference, options in runs:
+        rk4 = errors(scenario(plant_dt=1e-4, **options), reference)
+        loose = errors(scenario(tolerance=RK4_ACCURACY_TOLERANCE, **options), reference)
+        assert loose[0] < rk4[0] and loose[1] < rk4[1], f"{loose} vs RK4 {rk4}"
 
 
 def test_bad_tolerances_are_named():

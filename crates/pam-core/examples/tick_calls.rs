@@ -15,8 +15,11 @@
 //! `adaptive_high` and `adaptive_min` (one sample of seed 002's adaptive
 //! loop, high- and minimum-order design, every sample redesigning),
 //! `redesign` (one high-order `RstLaw::from_design` alone, from the models
-//! the recorded run estimated) and `flagship_second` (one simulated second of seed 000 Fig. 8 with the
-//! cascade, RK4 at 0.1 ms); on seed 004's EXO-UL7, `task_pid7` (one tick
+//! the recorded run estimated) and `flagship_second` (one simulated
+//! second of seed 000 Fig. 8 with the cascade, RK4 at 0.1 ms; `_hysteresis`
+//! with the muscles' hysteresis, `_dp5` by Dormand-Prince 5(4) at the
+//! default tolerance, `_dp5_rk4_accuracy` at the loosest tolerance whose
+//! errors all beat RK4's); on seed 004's EXO-UL7, `task_pid7` (one tick
 //! of the task-space PID loop), `admittance7` (one tick of seed 004's front
 //! end, `PidAdmittanceStage`: three sensors fused, six PID admittance rows,
 //! the reference) and `admittance_loop7` (one tick of the whole
@@ -51,6 +54,11 @@ include!("../../../benches/logging.rs");
 include!("../../../benches/seed000_runs.rs");
 include!("../../../benches/seed002_runs.rs");
 include!("../../../benches/task7.rs");
+
+/// The loosest Dormand-Prince tolerance measured at which the flagship's
+/// and the collision's errors against a 1 us reference are all below RK4's
+/// at 0.1 ms (`docs/performance-sim.md`): the "same accuracy".
+const RK4_ACCURACY_TOLERANCE: f64 = 1e-9;
 
 /// A floor program: one tick, the valve commands (V).
 trait Floor<T>: Copy {
@@ -394,6 +402,9 @@ fn row<T: Real>(name: &str, n: usize) -> Option<f64> {
         "flagship_second_hysteresis" => flagship_seconds::<T>(n, true, None),
         "flagship_second_dp5" => flagship_seconds::<T>(n, false, Some(DEFAULT_TOLERANCE)),
         "flagship_second_dp5_hysteresis" => flagship_seconds::<T>(n, true, Some(DEFAULT_TOLERANCE)),
+        "flagship_second_dp5_rk4_accuracy" => {
+            flagship_seconds::<T>(n, false, Some(RK4_ACCURACY_TOLERANCE))
+        }
         "task_pid7" => task_pid7::<T>(n),
         "admittance7" => admittance7::<T>(n),
         "admittance_loop7" => admittance_loop7::<T>(n),
