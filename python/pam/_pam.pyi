@@ -240,9 +240,11 @@ def simulate(
     "tip_mass_estimate" (kg or None) and "calibration_samples".
     ``progress(done, ticks)`` is called between chunks of the run.
     The plant is integrated by error-controlled Dormand-Prince 5(4) at
-    the local error bound ``tolerance`` (default 1e-10), its steps ending
-    on every tick and where the arm turns round (muscle hysteresis), at
-    most ``plant_dt`` long (default one tick); ``plant_dt`` without
+    the local error bound ``tolerance`` (default 1e-10), the valve spools
+    in closed form, its steps ending on every tick, where the arm turns
+    round (muscle hysteresis), where a hysteresis element breaks away and
+    where a spool crosses its closed position, at most ``plant_dt`` long
+    (default one tick); ``plant_dt`` without
     ``tolerance`` integrates by classical RK4 at that fixed step (the
     default before, at 1e-4 s). ``every`` keeps every k-th tick,
     ``columns`` only the signals named (time always)."""

@@ -347,9 +347,11 @@ def simulate(
     The rig is integrated by error-controlled Dormand-Prince 5(4), each
     step's local error within ``tolerance`` (default 1e-10; absolute below
     magnitude 1, relative above, in SI), no step across a control tick,
-    each step ending where the arm turns round (so that the muscle
-    hysteresis sees every extremum of the angle), and none longer than
-    ``plant_dt`` if given. ``plant_dt`` without ``tolerance`` integrates
+    the valve spools in closed form, each step ending where the arm turns
+    round (so that the muscle hysteresis sees every extremum of the
+    angle), where a hysteresis element breaks away and where a spool
+    crosses its closed position (kinks the error estimate does not see),
+    and none longer than ``plant_dt`` if given. ``plant_dt`` without ``tolerance`` integrates
     by classical RK4 at that fixed step, as ``plant_dt=1e-4`` did by
     default before (docs/performance-sim.md). An arm is integrated by RK4
     at ``plant_dt`` (default 1e-4 s). For long runs ``every=k`` keeps every
