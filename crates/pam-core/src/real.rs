@@ -46,6 +46,22 @@ pub trait Real: RealField + Copy + Finite {
     /// the safety gate sees a non-finite value instead of a wrong one; no
     /// libm large-argument reduction for angles the loops never see.
     fn bounded_sin_cos(self) -> (Self, Self);
+    /// `self` limited to `[lo, hi]`, NaN kept: `min(hi, self)`, then
+    /// `max(lo, that)`, each written as the one comparison and select that
+    /// a single x86 `minsd`/`maxsd` computes (NaN in the second operand
+    /// passes). For `lo <= hi` it is the value of nalgebra's
+    /// `RealField::clamp` for every `self`, zeros' signs included; that
+    /// clamp's nested branches compile to nine instructions where this
+    /// takes two. The kernel's one clamp (clippy refuses the other).
+    #[inline(always)]
+    fn clamped(self, lo: Self, hi: Self) -> Self {
+        let below_hi = if hi < self { hi } else { self };
+        if lo > below_hi {
+            lo
+        } else {
+            below_hi
+        }
+    }
 }
 
 /// Largest `|x|` (rad, about 163 turns) [`bounded_sin_cos_f32`] and
@@ -268,6 +284,41 @@ mod tests {
         assert!(abs <= f64::EPSILON / 2.0, "max abs error {abs:e}");
         assert!(ulps <= 1.0, "max error {ulps} ulp");
         assert!(abs > 0.0, "suspiciously exact: {abs:e}");
+    }
+
+    /// Values of every class: zeros of both signs, subnormals, the
+    /// extremes, infinities, NaN, and any `f64`.
+    fn special() -> impl proptest::strategy::Strategy<Value = f64> {
+        use proptest::prelude::*;
+        prop_oneof![
+            Just(0.0),
+            Just(-0.0),
+            Just(f64::MIN_POSITIVE / 4.0),
+            Just(-f64::MIN_POSITIVE / 4.0),
+            Just(f64::MAX),
+            Just(f64::MIN),
+            Just(f64::INFINITY),
+            Just(f64::NEG_INFINITY),
+            Just(f64::NAN),
+            any::<f64>(),
+            -2.0f64..2.0,
+        ]
+    }
+
+    proptest::proptest! {
+        /// `clamped` gives nalgebra's `RealField::clamp`, bit for bit (NaN
+        /// as NaN), whenever `lo <= hi`, at both precisions.
+        #[test]
+        #[allow(clippy::disallowed_methods)] // the reference
+        fn clamped_is_the_clamp_it_replaces(x in special(), a in special(), b in special()) {
+            let (lo, hi) = (a.min(b), a.max(b));
+            proptest::prop_assume!(lo <= hi);
+            let same = |got: f64, want: f64| got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan());
+            proptest::prop_assert!(same(x.clamped(lo, hi), nalgebra::RealField::clamp(x, lo, hi)), "{x} in [{lo}, {hi}]");
+            let (x, lo, hi) = (x as f32, lo as f32, hi as f32);
+            let same = |got: f32, want: f32| got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan());
+            proptest::prop_assert!(same(x.clamped(lo, hi), nalgebra::RealField::clamp(x, lo, hi)), "{x} in [{lo}, {hi}]");
+        }
     }
 
     #[test]

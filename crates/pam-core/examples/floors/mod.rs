@@ -78,9 +78,9 @@ impl<T: Real> FloorPid<T> {
         self.previous = s;
         let v = self.kp * e + self.integral + self.derivative;
         if !((v > self.hi && e > T::zero()) || (v < self.lo && e < T::zero())) {
-            self.integral = (self.integral + self.ki_ts * e).clamp(self.lo, self.hi);
+            self.integral = (self.integral + self.ki_ts * e).clamped(self.lo, self.hi);
         }
-        v.clamp(self.lo, self.hi)
+        v.clamped(self.lo, self.hi)
     }
 
     /// A PI (no derivative term): `v = kp e + I`.
@@ -88,9 +88,9 @@ impl<T: Real> FloorPid<T> {
     fn update_pi(&mut self, e: T) -> T {
         let v = self.kp * e + self.integral;
         if !((v > self.hi && e > T::zero()) || (v < self.lo && e < T::zero())) {
-            self.integral = (self.integral + self.ki_ts * e).clamp(self.lo, self.hi);
+            self.integral = (self.integral + self.ki_ts * e).clamped(self.lo, self.hi);
         }
-        v.clamp(self.lo, self.hi)
+        v.clamped(self.lo, self.hi)
     }
 
     /// Takes over at output `u` for error `e` and derivative source `s`:
@@ -98,9 +98,9 @@ impl<T: Real> FloorPid<T> {
     /// state the rest (so that it has decayed to it at the next update).
     #[inline(always)]
     fn take_over(&mut self, u: T, e: T, s: T) {
-        let u = u.clamp(self.lo, self.hi);
+        let u = u.clamped(self.lo, self.hi);
         let wanted = u - self.kp * e;
-        self.integral = wanted.clamp(self.lo, self.hi);
+        self.integral = wanted.clamped(self.lo, self.hi);
         self.derivative = (wanted - self.integral) * self.tf_ts_over_tf;
         self.previous = s;
         self.primed = true;
@@ -137,8 +137,8 @@ impl<T: Real> FloorTail<T> {
     #[inline(always)]
     fn step(&mut self, dp_bar: T, meas: &Measurements<T>) -> [T; 2] {
         let bar = T::lit(1.0 / PA_PER_BAR);
-        let up = (self.p0 - dp_bar).clamp(T::zero(), self.p_max);
-        let down = (self.p0 + dp_bar).clamp(T::zero(), self.p_max);
+        let up = (self.p0 - dp_bar).clamped(T::zero(), self.p_max);
+        let down = (self.p0 + dp_bar).clamped(T::zero(), self.p_max);
         [
             self.null + self.up.update_pi(up - meas.pressure_up * bar),
             self.null + self.down.update_pi(down - meas.pressure_down * bar),
@@ -285,7 +285,7 @@ impl<T: Real> FloorEstimator<T> {
     /// Seed 000 eq. (2)-(3): muscle force (N) at gauge `p` (Pa), contraction `q`.
     #[inline(always)]
     fn force(&self, p: T, q: T) -> T {
-        let q = q.clamp(T::zero(), T::lit(FORCE_FIT_CONTRACTION_MAX));
+        let q = q.clamped(T::zero(), T::lit(FORCE_FIT_CONTRACTION_MAX));
         let [d1, d2, d3] = self.d;
         let [a, b, c, d, e] = self.phi;
         let p_bar = p.max(T::zero()) * T::lit(1.0 / PA_PER_BAR);
@@ -433,7 +433,7 @@ impl<T: Real> HybridFloor<T> {
             self.position.update(e, e)
         };
         self.last_dp = dp;
-        self.reference += (target - self.reference).clamp(-self.step, self.step);
+        self.reference += (target - self.reference).clamped(-self.step, self.step);
         self.tail.step(dp, meas)
     }
 }

@@ -535,7 +535,7 @@ impl<T: Real, const N: usize, const P: usize, const H: usize> AdaptivePolePlacem
             return Redesign::Kept(Keep::GainSign);
         }
         let ratio = b1 / g0;
-        let target = ratio.clamp(sg.gain_ratio_min, sg.gain_ratio_max);
+        let target = ratio.clamped(sg.gain_ratio_min, sg.gain_ratio_max);
         let projected = target != ratio;
         let (b, model) = if projected {
             let k = target / ratio;

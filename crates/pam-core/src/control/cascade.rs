@@ -87,8 +87,8 @@ impl<T: Real> CoContraction<T> {
     #[inline]
     pub fn allocate(&self, dp: T) -> MusclePair<T> {
         MusclePair {
-            up: (self.mean - dp).clamp(T::zero(), self.max),
-            down: (self.mean + dp).clamp(T::zero(), self.max),
+            up: (self.mean - dp).clamped(T::zero(), self.max),
+            down: (self.mean + dp).clamped(T::zero(), self.max),
         }
     }
     /// `P0` (Pa).

@@ -186,7 +186,7 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Stage<T> for HybridStage<T
         });
         // The reference for the next tick moves toward the set-point.
         self.force_reference +=
-            (target - self.force_reference).clamp(-self.force_step, self.force_step);
+            (target - self.force_reference).clamped(-self.force_step, self.force_step);
         dp_bar * T::lit(PA_PER_BAR)
     }
 

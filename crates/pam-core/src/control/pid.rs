@@ -274,13 +274,13 @@ impl<T: Real> Pid<T> {
         };
         s.previous_source = source;
         let v = c.kp * e + s.integral + s.derivative;
-        let u = v.clamp(c.out_min, c.out_max);
+        let u = v.clamped(c.out_min, c.out_max);
         match c.anti_windup {
             AntiWindup::Clamping => {
                 let pushing_out =
                     (v > c.out_max && e > T::zero()) || (v < c.out_min && e < T::zero());
                 if !pushing_out {
-                    s.integral = (s.integral + c.ki_ts * e).clamp(c.out_min, c.out_max);
+                    s.integral = (s.integral + c.ki_ts * e).clamped(c.out_min, c.out_max);
                 }
             }
             AntiWindup::BackCalculation { tracking_gain } => {
@@ -298,7 +298,7 @@ impl<T: Real> Pid<T> {
     /// which the integrator absorbs. Returns `Err` if `u` is not finite.
     pub fn set_output(&mut self, u: T) -> Result<(), Error> {
         let c = &self.config;
-        let u = finite("output", u)?.clamp(c.out_min, c.out_max);
+        let u = finite("output", u)?.clamped(c.out_min, c.out_max);
         let s = &mut self.state;
         let next_derivative = c.derivative_filter * s.derivative / c.tf_plus_ts;
         s.integral = u - c.kp * s.previous_error - next_derivative;
@@ -318,11 +318,11 @@ impl<T: Real> Pid<T> {
     /// non-finite argument.
     pub fn take_over(&mut self, u: T, r: T, y: T) -> Result<(), Error> {
         let c = &self.config;
-        let u = finite("output", u)?.clamp(c.out_min, c.out_max);
+        let u = finite("output", u)?.clamped(c.out_min, c.out_max);
         let e = finite("setpoint", r)? - finite("measurement", y)?;
         let wanted = u - c.kp * e;
         let integral = match c.anti_windup {
-            AntiWindup::Clamping => wanted.clamp(c.out_min, c.out_max),
+            AntiWindup::Clamping => wanted.clamped(c.out_min, c.out_max),
             AntiWindup::BackCalculation { .. } => wanted,
         };
         // The next update first decays the derivative by Tf / (Tf + Ts).

@@ -548,7 +548,7 @@ impl<T: Real, const N: usize> RstController<T, N> {
         if !v.is_finite() {
             return s.output;
         }
-        let u = v.clamp(self.config.out_min, self.config.out_max);
+        let u = v.clamped(self.config.out_min, self.config.out_max);
         push(&mut s.past_r, r);
         push(&mut s.past_y, y);
         push(&mut s.past_u, u);
@@ -561,7 +561,7 @@ impl<T: Real, const N: usize> RstController<T, N> {
     /// history becomes `u`, the `r` and `y` histories are refilled by the
     /// next step. `NonFinite("output")` if `u` is not finite.
     pub fn preset(&mut self, u: T) -> Result<(), Error> {
-        let u = finite("output", u)?.clamp(self.config.out_min, self.config.out_max);
+        let u = finite("output", u)?.clamped(self.config.out_min, self.config.out_max);
         self.state = RstState::at_rest(u);
         Ok(())
     }

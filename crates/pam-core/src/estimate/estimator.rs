@@ -432,7 +432,7 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> HybridEstimator<T, M, G> {
         let residual_force = (newton - self.pressure_filter.update(pressure).value) / m.lever;
         let contact = self.observer.update(residual_force);
         let target = if contact { T::one() } else { T::zero() };
-        self.blend += (target - self.blend).clamp(-self.blend_step, self.blend_step);
+        self.blend += (target - self.blend).clamped(-self.blend_step, self.blend_step);
         let torque = (T::one() - self.blend) * newton + self.blend * pressure;
         Estimate {
             static_torque,

@@ -128,7 +128,7 @@ impl<T: Real, const K: usize> CalibratedTorque<T, K> {
     /// between the grid angles, held outside.
     pub fn coefficients(&self, angle: T) -> (T, T, T) {
         let h = (self.max - self.min) / T::lit((K - 1) as f64);
-        let x = ((angle.clamp(self.min, self.max) - self.min) / h).max(T::zero());
+        let x = ((angle.clamped(self.min, self.max) - self.min) / h).max(T::zero());
         let last = K.saturating_sub(1);
         let i = (x.floor().as_f64() as usize).min(last.saturating_sub(1));
         let f = x - T::lit(i as f64);

@@ -409,7 +409,7 @@ pub fn allocate<T: Real>(coefficients: (T, T, T), torque: T, mean: T, max: T) ->
         let p = x.pressures;
         p.up >= zero && p.down >= zero && p.up <= max && p.down <= max
     };
-    let wanted = at(mean.clamp(zero, max));
+    let wanted = at(mean.clamped(zero, max));
     if feasible(&wanted) {
         return wanted;
     }
@@ -435,13 +435,13 @@ pub fn allocate<T: Real>(coefficients: (T, T, T), torque: T, mean: T, max: T) ->
     bound(T::one() + s, -u0, zero, max);
     bound(T::one() - s, u0, zero, max);
     if lo <= hi {
-        let m = mean.clamp(lo, hi);
+        let m = mean.clamped(lo, hi);
         let x = at(m);
         // round-off at the interval's ends: clamp into the limits
         return Allocation {
             pressures: MusclePair {
-                up: x.pressures.up.clamp(zero, max),
-                down: x.pressures.down.clamp(zero, max),
+                up: x.pressures.up.clamped(zero, max),
+                down: x.pressures.down.clamped(zero, max),
             },
             ..x
         };
@@ -518,7 +518,7 @@ impl<T: Real> MotorJoint<T> {
     pub fn torque_rate(&self, torque: T, command: T) -> T {
         let c = &self.config;
         let limited = if command.is_finite() {
-            command.clamp(-c.torque_limit, c.torque_limit)
+            command.clamped(-c.torque_limit, c.torque_limit)
         } else {
             command
         };

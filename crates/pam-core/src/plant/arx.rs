@@ -223,7 +223,7 @@ impl<T: Real, const P: usize, const H: usize> ArxPlant<T, P, H> {
     pub fn step(&mut self, u: T) -> T {
         let mut u = if u.is_finite() { u } else { T::zero() };
         if let Some((lo, hi)) = self.input_limits {
-            u = u.clamp(lo, hi);
+            u = u.clamped(lo, hi);
         }
         self.past_u.rotate_right(1);
         if let Some(first) = self.past_u.first_mut() {

@@ -101,7 +101,7 @@ impl<T: Real> CylinderGeometry<T> {
             return T::zero();
         }
         ((r * r + len * len - d * d) / (T::lit(2.0) * r * len))
-            .clamp(-T::one(), T::one())
+            .clamped(-T::one(), T::one())
             .acos()
     }
 
@@ -149,7 +149,7 @@ impl<T: Real> CylinderDrive<T> {
     /// Clamps a control voltage to the limit; non-finite gives 0.
     pub fn saturate(&self, volts: T) -> T {
         if volts.is_finite() {
-            volts.clamp(-self.voltage_limit, self.voltage_limit)
+            volts.clamped(-self.voltage_limit, self.voltage_limit)
         } else {
             T::zero()
         }

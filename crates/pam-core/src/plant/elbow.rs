@@ -519,7 +519,7 @@ impl<T: Real> PwmElbowSim<T> {
     /// its end (V).
     pub fn step(&mut self, duty: T) -> T {
         let duty = if duty.is_finite() {
-            duty.clamp(T::zero(), T::one())
+            duty.clamped(T::zero(), T::one())
         } else {
             T::zero()
         };

@@ -169,7 +169,7 @@ impl<T: Real> MuscleModel<T> for Dmsp20<T> {
     /// `[0, FORCE_FIT_CONTRACTION_MAX]`; the result is clamped at >= 0
     /// because a muscle cannot push.
     fn force(&self, pressure: T, q: T) -> T {
-        let q = q.clamp(T::zero(), T::lit(FORCE_FIT_CONTRACTION_MAX));
+        let q = q.clamped(T::zero(), T::lit(FORCE_FIT_CONTRACTION_MAX));
         let p_bar = pressure.max(T::zero()) / T::lit(PA_PER_BAR);
         let [d1, d2, d3] = self.d;
         let [a, b, c, d, e] = self.phi;
@@ -192,12 +192,12 @@ impl<T: Real> MuscleModel<T> for Dmsp20<T> {
 /// [`MuscleModel::force`].
 impl<T: Real> AffineMuscle<T> for Dmsp20<T> {
     fn force_gain(&self, q: T) -> T {
-        let q = q.clamp(T::zero(), T::lit(FORCE_FIT_CONTRACTION_MAX));
+        let q = q.clamped(T::zero(), T::lit(FORCE_FIT_CONTRACTION_MAX));
         let [d1, d2, d3] = self.d;
         (d1 + q * (d2 + q * d3)) / T::lit(PA_PER_BAR)
     }
     fn force_offset(&self, q: T) -> T {
-        let q = q.clamp(T::zero(), T::lit(FORCE_FIT_CONTRACTION_MAX));
+        let q = q.clamped(T::zero(), T::lit(FORCE_FIT_CONTRACTION_MAX));
         let [a, b, c, d, e] = self.phi;
         a + q * (b + q * (c + q * (d + q * e)))
     }

@@ -298,7 +298,7 @@ impl<T: Real> ValveConfig<T> {
         };
         let saturated = flat || spool.abs() > one || !spool.is_finite();
         let spool = if spool.is_finite() {
-            spool.clamp(-one, one)
+            spool.clamped(-one, one)
         } else {
             T::zero()
         };

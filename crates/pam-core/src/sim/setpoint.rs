@@ -143,7 +143,7 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
             None => self.initial,
         };
         let max_move = self.slope * self.ts;
-        self.value += (target - self.value).clamp(-max_move, max_move);
+        self.value += (target - self.value).clamped(-max_move, max_move);
         self.tick += 1;
         self.value
     }

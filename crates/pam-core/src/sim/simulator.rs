@@ -430,7 +430,7 @@ impl<T: Real, P: Simulated<T>, S: SensorModel<P::Readings>> Simulator<T, P, S> {
                 T::lit(GROW_MOST)
             } else {
                 (T::lit(SAFETY) * err.powf(T::lit(-0.2)))
-                    .clamp(T::lit(SHRINK_MOST), T::lit(GROW_MOST))
+                    .clamped(T::lit(SHRINK_MOST), T::lit(GROW_MOST))
             };
             if err > T::one() {
                 h = dt * factor.min(T::one());

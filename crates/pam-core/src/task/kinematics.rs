@@ -266,7 +266,7 @@ impl<T: Real> TwoLinkPlanar<T> {
         if c.abs() > T::one() + tol {
             return Err(Error::OutOfRange("target"));
         }
-        let magnitude = c.clamp(-T::one(), T::one()).acos();
+        let magnitude = c.clamped(-T::one(), T::one()).acos();
         let theta = match elbow {
             Elbow::Positive => magnitude,
             Elbow::Negative => -magnitude,

@@ -170,7 +170,7 @@ impl<T: Real, const N: usize, const M: usize> TaskPidStage<T, N, M> {
             u += self.chain.gravity_torques_at(&frames);
         }
         let u = match self.limits {
-            Some(l) => u.zip_map(&l, |t, m| t.clamp(-m, m)),
+            Some(l) => u.zip_map(&l, |t, m| t.clamped(-m, m)),
             None => u,
         };
         u.all_finite().then_some(u)
