@@ -959,21 +959,7 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Values that exercise every class: zeros of both signs, subnormals,
-    /// the extremes, infinities and NaN.
-    fn special() -> impl Strategy<Value = f64> {
-        prop_oneof![
-            Just(0.0),
-            Just(-0.0),
-            Just(f64::MIN_POSITIVE / 4.0),
-            Just(f64::MAX),
-            Just(f64::MIN),
-            Just(f64::INFINITY),
-            Just(f64::NEG_INFINITY),
-            Just(f64::NAN),
-            any::<f64>(),
-        ]
-    }
+    use crate::real::tests::special;
 
     proptest! {
         #[test]

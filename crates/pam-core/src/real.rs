@@ -222,7 +222,7 @@ pub const DEG_PER_RAD: f64 = 180.0 / core::f64::consts::PI;
 pub const PA_PER_BAR: f64 = 1.0e5;
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Every 211th `f32` of `[-1024, 1024]` (about 10 million, every
@@ -287,8 +287,8 @@ mod tests {
     }
 
     /// Values of every class: zeros of both signs, subnormals, the
-    /// extremes, infinities, NaN, and any `f64`.
-    fn special() -> impl proptest::strategy::Strategy<Value = f64> {
+    /// extremes, infinities, NaN, any `f64`, and ordinary magnitudes.
+    pub(crate) fn special() -> impl proptest::strategy::Strategy<Value = f64> {
         use proptest::prelude::*;
         prop_oneof![
             Just(0.0),
