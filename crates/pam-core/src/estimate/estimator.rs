@@ -29,7 +29,7 @@
 use crate::error::{in_range, positive, Error};
 use crate::pipeline::{Measurements, MusclePair, Report};
 use crate::plant::muscle::MuscleModel;
-use crate::plant::rig::{ArmConfig, JointGeometry};
+use crate::plant::rig::{gravity_torque_of, ArmConfig, JointGeometry};
 use crate::real::Real;
 
 /// Configuration of the filtered differentiator.
@@ -172,6 +172,9 @@ pub struct RigModel<T, M, G> {
     geometry: G,
     lever: T,
     inertia: T,
+    /// Eq. (15)'s moments `[G_s, G_c]` (N*m, [`ArmConfig::gravity_gains`]),
+    /// formed once rather than at every tick's `S(theta)`.
+    gravity: [T; 2],
 }
 
 impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> RigModel<T, M, G> {
@@ -181,6 +184,7 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> RigModel<T, M, G> {
         let arm = arm.validated()?;
         Ok(Self {
             inertia: arm.inertia(),
+            gravity: arm.gravity_gains(),
             arm,
             muscle,
             geometry,
@@ -217,7 +221,7 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> RigModel<T, M, G> {
     /// Static term `S(theta)` of eq. (15) (N*m): the lifting torque that
     /// holds the arm still at `angle` (rad).
     pub fn static_torque(&self, angle: T) -> T {
-        self.arm.gravity_torque(angle)
+        gravity_torque_of(self.gravity, angle.bounded_sin_cos())
     }
 
     /// `tau_pres`, eq. (4) (N*m, lifting): muscle forces from eq. (2)-(3)

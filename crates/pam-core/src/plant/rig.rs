@@ -389,7 +389,8 @@ impl<T: Real> ArmConfig<T> {
 
     /// `[G_s, G_c] = g [m x + m_p x_p, m y + m_p y_p]` (N*m): eq. (15)'s
     /// moments of the arm and tip masses in the arm frame, so that `S =
-    /// G_s sin(theta) - G_c cos(theta)`. A [`Rig`] forms them once.
+    /// G_s sin(theta) - G_c cos(theta)`. A [`Rig`] and the estimator's
+    /// `RigModel` form them once.
     #[inline]
     pub fn gravity_gains(&self) -> [T; 2] {
         let g = self.effective_gravity();
@@ -414,7 +415,7 @@ impl<T: Real> ArmConfig<T> {
 /// Eq. (15)'s gravity torque (N*m) from the gains `[G_s, G_c]` and the
 /// angle's `(sin, cos)`.
 #[inline]
-fn gravity_torque_of<T: Real>([gs, gc]: [T; 2], (s, c): (T, T)) -> T {
+pub(crate) fn gravity_torque_of<T: Real>([gs, gc]: [T; 2], (s, c): (T, T)) -> T {
     gs * s - gc * c
 }
 
