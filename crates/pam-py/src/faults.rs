@@ -622,6 +622,19 @@ impl FaultyRig {
         apply(&mut self.rig);
         self.dropped.iter_mut().flatten().for_each(apply);
     }
+
+    /// The voltages the valves see: a stuck valve's in place of the command.
+    fn valve_volts(&self, volts: &MusclePair<f64>) -> MusclePair<f64> {
+        let mut volts = *volts;
+        for f in self.faults.iter().filter(|f| f.on) {
+            match (f.target, f.value) {
+                (Target::ValveUp, Some(v)) => volts.up = v,
+                (Target::ValveDown, Some(v)) => volts.down = v,
+                _ => {}
+            }
+        }
+        volts
+    }
 }
 
 impl Plant<f64> for FaultyRig {
@@ -642,21 +655,6 @@ impl Plant<f64> for FaultyRig {
     ) -> bool {
         self.active()
             .closed_form(from, &self.valve_volts(volts), t, state)
-    }
-}
-
-impl FaultyRig {
-    /// The voltages the valves see: a stuck valve's in place of the command.
-    fn valve_volts(&self, volts: &MusclePair<f64>) -> MusclePair<f64> {
-        let mut volts = *volts;
-        for f in self.faults.iter().filter(|f| f.on) {
-            match (f.target, f.value) {
-                (Target::ValveUp, Some(v)) => volts.up = v,
-                (Target::ValveDown, Some(v)) => volts.down = v,
-                _ => {}
-            }
-        }
-        volts
     }
 }
 
