@@ -49,17 +49,27 @@ impl<T: Real, const N: usize> Reference<T> for Setpoint<T, N> {
 #[derive(Copy, Clone, Debug)]
 pub struct Setpoint<T, const N: usize> {
     initial: T,
-    slope: T,
     ts: T,
     /// Tick at which each target takes effect.
     switch_ticks: [u64; N],
     targets: [T; N],
     last_time: T,
-    len: usize,
+    /// Targets set (`u32`, like `next`: with the two 64-bit ticks the
+    /// hybrid loop still fits the firmware's fixed storage).
+    len: u32,
+    /// `slope * ts` (infinite without a slope limit), formed once: the most
+    /// the output moves in a tick.
+    max_move: T,
     // state
     value: T,
     tick: u64,
-    next: usize,
+    /// Index of the next target to take effect.
+    next: u32,
+    /// Its switch tick (`u64::MAX` when there is none), so that a tick
+    /// asks one comparison.
+    next_switch: u64,
+    /// The target in effect.
+    target: T,
 }
 
 impl<T: Real, const N: usize> Setpoint<T, N> {
@@ -68,15 +78,17 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
     pub fn new(initial: T, ts: T) -> Result<Self, Error> {
         Ok(Self {
             initial: finite("initial", initial)?,
-            slope: T::lit(f64::INFINITY),
             ts: positive("ts", ts)?,
             switch_ticks: [0; N],
             targets: [T::zero(); N],
             last_time: T::zero(),
             len: 0,
+            max_move: T::lit(f64::INFINITY),
             value: initial,
             tick: 0,
             next: 0,
+            next_switch: u64::MAX,
+            target: initial,
         })
     }
 
@@ -88,14 +100,14 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
         if slope <= T::zero() {
             return Err(Error::NotPositive("slope"));
         }
-        self.slope = slope;
+        self.max_move = slope * self.ts;
         Ok(self)
     }
 
     /// Every value the set-point can take: the initial value and each
     /// target (the slope limit only moves between them).
     pub fn values(&self) -> impl Iterator<Item = T> + '_ {
-        core::iter::once(self.initial).chain(self.targets.iter().take(self.len).copied())
+        core::iter::once(self.initial).chain(self.targets.iter().take(self.len as usize).copied())
     }
 
     /// Appends a target taking effect at `time` (s). Times must not decrease.
@@ -113,8 +125,8 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
             ticks.ceil()
         };
         match (
-            self.switch_ticks.get_mut(self.len),
-            self.targets.get_mut(self.len),
+            self.switch_ticks.get_mut(self.len as usize),
+            self.targets.get_mut(self.len as usize),
         ) {
             (Some(k), Some(v)) => {
                 // Saturating float-to-int cast: absurdly late targets never fire.
@@ -122,6 +134,7 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
                 *v = target;
                 self.last_time = time;
                 self.len += 1;
+                self.next_switch = self.switch_tick(self.next);
                 Ok(self)
             }
             _ => Err(Error::CapacityExceeded("targets")),
@@ -130,22 +143,26 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
 
     /// The next sample.
     pub fn next_value(&mut self) -> T {
-        while self.next < self.len
-            && self
-                .switch_ticks
-                .get(self.next)
-                .is_some_and(|&k| k <= self.tick)
-        {
+        while self.next_switch <= self.tick {
+            self.target = self
+                .targets
+                .get(self.next as usize)
+                .copied()
+                .unwrap_or(self.initial);
             self.next += 1;
+            self.next_switch = self.switch_tick(self.next);
         }
-        let target = match self.next.checked_sub(1) {
-            Some(i) => self.targets.get(i).copied().unwrap_or(self.initial),
-            None => self.initial,
-        };
-        let max_move = self.slope * self.ts;
-        self.value += (target - self.value).clamped(-max_move, max_move);
+        self.value += (self.target - self.value).clamped(-self.max_move, self.max_move);
         self.tick += 1;
         self.value
+    }
+
+    /// The switch tick of target `i`, `u64::MAX` past the last.
+    fn switch_tick(&self, i: u32) -> u64 {
+        match self.switch_ticks.get(i as usize) {
+            Some(&k) if i < self.len => k,
+            _ => u64::MAX,
+        }
     }
 
     /// Back to the initial value at time zero.
@@ -153,6 +170,8 @@ impl<T: Real, const N: usize> Setpoint<T, N> {
         self.value = self.initial;
         self.tick = 0;
         self.next = 0;
+        self.next_switch = self.switch_tick(0);
+        self.target = self.initial;
     }
 
     /// The sample time (s).
@@ -453,6 +472,61 @@ mod tests {
             let vb: Vec<f32> = (0..=k).map(|_| b.next_value()).collect();
             assert_eq!((va[k - 1], va[k]), (0.0, 1.0), "f64 at {time}");
             assert_eq!((vb[k - 1], vb[k]), (0.0, 1.0), "f32 at {time}");
+        }
+    }
+
+    proptest::proptest! {
+        /// The generator against the module docs' definition, written
+        /// plainly: the target at tick `k` is the last whose switch tick is
+        /// `<= k`, the initial value before the first. Targets share ticks,
+        /// start at 0 and some are appended after the generator has run.
+        #[test]
+        fn follows_its_definition(
+            steps in proptest::collection::vec((0u32..40, -5.0f64..5.0), 0..6),
+            slope in proptest::option::of(1.0f64..200.0),
+            appended_after in 0usize..60,
+        ) {
+            let ts = 0.01;
+            let mut times = Vec::new();
+            let mut t = 0.0;
+            for (gap, _) in &steps {
+                t += *gap as f64 * ts;
+                times.push(t);
+            }
+            let start: Setpoint<f64, 8> = Setpoint::new(1.0, ts).unwrap();
+            let mut s = match slope {
+                Some(slope) => start.with_slope(slope).unwrap(),
+                None => start,
+            };
+            // Half the targets before running, the rest after
+            // `appended_after` ticks.
+            let split = steps.len() / 2;
+            let mut got = Vec::new();
+            for (time, (_, target)) in times.iter().zip(&steps).take(split) {
+                s = s.then_at(*time, *target).unwrap();
+            }
+            for _ in 0..appended_after {
+                got.push(s.next_value());
+            }
+            for (time, (_, target)) in times.iter().zip(&steps).skip(split) {
+                s = s.then_at(*time, *target).unwrap();
+            }
+            for _ in 0..60 {
+                got.push(s.next_value());
+            }
+            let max_move = slope.map_or(f64::INFINITY, |v| v * ts);
+            let mut value = 1.0f64;
+            for (k, &g) in got.iter().enumerate() {
+                let known = if k < appended_after { split } else { steps.len() };
+                let target = times
+                    .iter()
+                    .zip(&steps)
+                    .take(known)
+                    .rfind(|(time, _)| (**time / ts).round() as usize <= k)
+                    .map_or(1.0, |(_, (_, target))| *target);
+                value += (target - value).clamp(-max_move, max_move);
+                proptest::prop_assert_eq!(g, value, "tick {}", k);
+            }
         }
     }
 
