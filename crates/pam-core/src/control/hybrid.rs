@@ -35,7 +35,7 @@ use crate::control::cascade::{CascadeConfig, PositionStage, WithPressureLoops};
 use crate::control::schedule::{ForceScheduleConfig, ScheduledForcePid};
 use crate::error::{positive, Error};
 use crate::estimate::estimator::{HybridEstimator, HybridEstimatorConfig};
-use crate::pipeline::{finite_all, ControlLoop, Measurements, Report, Stage};
+use crate::pipeline::{ControlLoop, Measurements, Report, Stage};
 use crate::plant::muscle::MuscleModel;
 use crate::plant::rig::JointGeometry;
 use crate::real::{Real, PA_PER_BAR};
@@ -145,8 +145,9 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Stage<T> for HybridStage<T
     fn step(&mut self, setpoint: T, meas: &Measurements<T>) -> T {
         let est = self.estimator.update(meas);
         let target = self.force_setpoint.next_value();
-        // An overflowing reading: let the gate latch a fault.
-        if !finite_all([est.force, est.torque]) {
+        // An overflowing reading: let the gate latch a fault. The force is
+        // `(S - tau) / l` with `l` finite: finite only if the torque is.
+        if !est.force.is_finite() {
             return T::lit(f64::NAN);
         }
         // A set-point more than the margin back from the arm asks to leave
@@ -175,15 +176,18 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Stage<T> for HybridStage<T
             }
             _ => {}
         }
+        // Stored before the controller runs, which frees the estimate's
+        // registers for it (the same values: the update reads, not writes,
+        // the reference).
+        self.report = est.report(match self.mode {
+            Mode::Force => self.force_reference,
+            Mode::Position => T::lit(f64::NAN),
+        });
         let dp_bar = match self.mode {
             Mode::Position => self.position.step(setpoint, meas) / T::lit(PA_PER_BAR),
             Mode::Force => self.force.update(self.force_reference, est.force),
         };
         self.last_dp = dp_bar;
-        self.report = est.report(match self.mode {
-            Mode::Force => self.force_reference,
-            Mode::Position => T::lit(f64::NAN),
-        });
         // The reference for the next tick moves toward the set-point.
         self.force_reference +=
             (target - self.force_reference).clamped(-self.force_step, self.force_step);
