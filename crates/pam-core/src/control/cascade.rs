@@ -168,13 +168,28 @@ impl<T: Real> Stage<T> for PressureLoops<T> {
     #[inline(always)]
     fn step(&mut self, reference: MusclePair<T>, meas: &Measurements<T>) -> Actuation<T> {
         let bar = T::lit(PA_PER_BAR);
-        let up = self.up.update(reference.up / bar, meas.pressure_up / bar);
-        let down = self
-            .down
-            .update(reference.down / bar, meas.pressure_down / bar);
-        if finite_all([reference.up, reference.down]) {
+        let r = MusclePair {
+            up: reference.up / bar,
+            down: reference.down / bar,
+        };
+        let y = MusclePair {
+            up: meas.pressure_up / bar,
+            down: meas.pressure_down / bar,
+        };
+        // Every input finite, as in each tick: one check for both PIs and
+        // the hold's copy (a quotient by 1e5 is finite when its dividend is).
+        let (up, down) = if finite_all([r.up, r.down, y.up, y.down]) {
             self.last = Some(reference);
-        }
+            (
+                self.up.update_finite(r.up, y.up),
+                self.down.update_finite(r.down, y.down),
+            )
+        } else {
+            if finite_all([r.up, r.down]) {
+                self.last = Some(reference);
+            }
+            (self.up.update(r.up, y.up), self.down.update(r.down, y.down))
+        };
         Actuation {
             valve: MusclePair {
                 up: self.null_voltage + up,
@@ -677,5 +692,54 @@ mod tests {
         let mut c = CascadeConfig::<f64>::seed000();
         c.max_pressure_bar = 1e304;
         assert_eq!(c.build().err(), Some(Error::NonFinite("max_pressure_bar")));
+    }
+
+    /// A reading or reference: mostly plausible (bar), sometimes not finite.
+    fn sometimes_bad() -> impl proptest::strategy::Strategy<Value = f64> {
+        proptest::prop_oneof![
+            8 => 0.0f64..8.0,
+            1 => proptest::prelude::Just(f64::NAN),
+            1 => proptest::prelude::Just(f64::INFINITY),
+        ]
+    }
+
+    proptest::proptest! {
+        /// The pair's one check of its four inputs changes nothing: each PI
+        /// gives, bit for bit, what a lone PID given its chamber's inputs
+        /// gives, holding on a non-finite one, and the hold keeps the last
+        /// finite references.
+        #[test]
+        fn pressure_loops_are_two_lone_pids(
+            ticks in proptest::collection::vec(
+                (sometimes_bad(), sometimes_bad(), sometimes_bad(), sometimes_bad()), 1..40),
+        ) {
+            let config = PidConfig::builder(0.002)
+                .gains(4.0, 20.0, 0.0)
+                .limits(-4.5, 4.5)
+                .build()
+                .unwrap();
+            let mut pair = PressureLoops::new(config, 5.0, SafeState::HoldPressure).unwrap();
+            let (mut up, mut down) = (Pid::new(config), Pid::new(config));
+            let mut last = None;
+            for (r_up, r_down, p_up, p_down) in ticks {
+                let reference = MusclePair { up: r_up * 1e5, down: r_down * 1e5 };
+                let m = Measurements {
+                    pressure_up: p_up * 1e5,
+                    pressure_down: p_down * 1e5,
+                    ..meas::<f64>(30.0, 0.0, 0.0)
+                };
+                let got = pair.step(reference, &m).valve;
+                let want_up = 5.0 + up.update(reference.up / 1e5, m.pressure_up / 1e5);
+                let want_down = 5.0 + down.update(reference.down / 1e5, m.pressure_down / 1e5);
+                proptest::prop_assert_eq!(got.up.to_bits(), want_up.to_bits());
+                proptest::prop_assert_eq!(got.down.to_bits(), want_down.to_bits());
+                if reference.up.is_finite() && reference.down.is_finite() {
+                    last = Some(reference);
+                }
+                let good = meas::<f64>(30.0, 3.0, 3.0);
+                let held = pair.clone().hold(&good).map(|a| a.pressure_ref);
+                proptest::prop_assert_eq!(held, last);
+            }
+        }
     }
 }

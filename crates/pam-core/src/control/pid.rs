@@ -253,13 +253,30 @@ impl<T: Real> Pid<T> {
         if !finite_all([r, y]) {
             return self.state.output;
         }
-        let c = &self.config;
-        let s = &mut self.state;
+        self.update_finite(r, y)
+    }
+
+    /// [`Pid::update`] after its input check, for a caller that has checked
+    /// `r` and `y` finite itself, once for several controllers
+    /// ([`ScheduledForcePid`](crate::control::schedule::ScheduledForcePid),
+    /// [`PressureLoops`](crate::control::cascade::PressureLoops)).
+    #[inline(always)]
+    pub(crate) fn update_finite(&mut self, r: T, y: T) -> T {
         let e = r - y;
-        let source = match c.derivative_on {
+        let source = match self.config.derivative_on {
             DerivativeOn::Error => e,
             DerivativeOn::Measurement => -y,
         };
+        self.update_from(e, source)
+    }
+
+    /// [`Pid::update_finite`] for a caller that knows what the derivative
+    /// acts on: the error `e` and the derivative's source `source` (`e` or
+    /// `-y`, as configured), both finite.
+    #[inline(always)]
+    pub(crate) fn update_from(&mut self, e: T, source: T) -> T {
+        let c = &self.config;
+        let s = &mut self.state;
         if !s.primed {
             s.previous_source = source;
             s.primed = true;
@@ -277,8 +294,11 @@ impl<T: Real> Pid<T> {
         let u = v.clamped(c.out_min, c.out_max);
         match c.anti_windup {
             AntiWindup::Clamping => {
-                let pushing_out =
-                    (v > c.out_max && e > T::zero()) || (v < c.out_min && e < T::zero());
+                let pushing_out = if v > c.out_max {
+                    e > T::zero()
+                } else {
+                    v < c.out_min && e < T::zero()
+                };
                 if !pushing_out {
                     s.integral = (s.integral + c.ki_ts * e).clamped(c.out_min, c.out_max);
                 }

@@ -12,6 +12,7 @@
 
 use crate::control::pid::{AntiWindup, DerivativeOn, Pid, PidConfig};
 use crate::error::{finite, Error};
+use crate::pipeline::finite_all;
 use crate::real::Real;
 
 /// Number of impact points in seed 000 Table 1.
@@ -134,10 +135,18 @@ impl<T: Real> ScheduledForcePid<T> {
     /// One sample: force reference and estimate (N) in, `dP` (bar) out.
     #[inline]
     pub fn update(&mut self, reference: T, force: T) -> T {
+        // Every PID sees the same inputs and differentiates the measurement
+        // (built so in `new`): the check and the error are formed once.
+        let finite = finite_all([reference, force]);
+        let (e, source) = (reference - force, -force);
         let mut out = T::zero();
         for (pid, &w) in self.pids.iter_mut().zip(self.weights.iter()) {
             if w > T::zero() {
-                out += w * pid.update(reference, force);
+                out += w * if finite {
+                    pid.update_from(e, source)
+                } else {
+                    pid.output()
+                };
             }
         }
         out
@@ -236,6 +245,39 @@ mod tests {
                 want += wi * pid.update(r, y2);
             }
             prop_assert!((got - want).abs() < 1e-12);
+        }
+
+        /// The schedule's one check of its inputs changes nothing: its
+        /// output is, bit for bit, the weighted sum of lone PIDs given the
+        /// same inputs, each holding on a non-finite one.
+        #[test]
+        fn update_is_the_weighted_sum_of_lone_pids(
+            angle in 0.3f64..1.3,
+            ticks in proptest::collection::vec(
+                (0.0f64..60.0, prop_oneof![8 => 0.0f64..60.0, 1 => Just(f64::NAN), 1 => Just(f64::INFINITY)]),
+                1..40),
+        ) {
+            let c = ForceScheduleConfig::<f64>::seed000();
+            let mut f = ScheduledForcePid::new(c).unwrap();
+            f.engage(angle, 0.5, 10.0, 10.0).unwrap();
+            let w = *f.weights();
+            let mut lone = c.points.map(|p| {
+                let mut pid = Pid::new(PidConfig::builder(c.ts).gains(p.gains.0, p.gains.1, p.gains.2)
+                    .derivative_filter(c.derivative_filter).derivative_on(DerivativeOn::Measurement)
+                    .limits(-c.output_limit, c.output_limit).build().unwrap());
+                pid.take_over(0.5, 10.0, 10.0).unwrap();
+                pid
+            });
+            for (r, y) in ticks {
+                let got = f.update(r, y);
+                let mut want = 0.0;
+                for (pid, &wi) in lone.iter_mut().zip(w.iter()) {
+                    if wi > 0.0 {
+                        want += wi * pid.update(r, y);
+                    }
+                }
+                prop_assert_eq!(got.to_bits(), want.to_bits());
+            }
         }
     }
 }
