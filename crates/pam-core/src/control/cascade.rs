@@ -160,6 +160,25 @@ impl<T: Real> PressureLoops<T> {
     }
 }
 
+impl<T: Real> PressureLoops<T> {
+    /// The PIs' update when an input is not finite: each PI holds on its
+    /// own non-finite input, and the hold keeps finite references only.
+    /// Out of line: no tick of a healthy loop comes here.
+    #[cold]
+    #[inline(never)]
+    fn update_checked(
+        &mut self,
+        reference: MusclePair<T>,
+        r: MusclePair<T>,
+        y: MusclePair<T>,
+    ) -> (T, T) {
+        if finite_all([reference.up, reference.down]) {
+            self.last = Some(reference);
+        }
+        (self.up.update(r.up, y.up), self.down.update(r.down, y.down))
+    }
+}
+
 impl<T: Real> Stage<T> for PressureLoops<T> {
     type In = MusclePair<T>;
     type Out = Actuation<T>;
@@ -177,7 +196,8 @@ impl<T: Real> Stage<T> for PressureLoops<T> {
             down: meas.pressure_down / bar,
         };
         // Every input finite, as in each tick: one check for both PIs and
-        // the hold's copy (a quotient by 1e5 is finite when its dividend is).
+        // the hold's copy (a quotient by 1e5 is finite when its dividend
+        // is); otherwise each asks its own, out of line.
         let (up, down) = if finite_all([r.up, r.down, y.up, y.down]) {
             self.last = Some(reference);
             (
@@ -185,10 +205,7 @@ impl<T: Real> Stage<T> for PressureLoops<T> {
                 self.down.update_finite(r.down, y.down),
             )
         } else {
-            if finite_all([r.up, r.down]) {
-                self.last = Some(reference);
-            }
-            (self.up.update(r.up, y.up), self.down.update(r.down, y.down))
+            self.update_checked(reference, r, y)
         };
         Actuation {
             valve: MusclePair {
