@@ -46,6 +46,24 @@ pub trait Real: RealField + Copy + Finite {
     /// the safety gate sees a non-finite value instead of a wrong one; no
     /// libm large-argument reduction for angles the loops never see.
     fn bounded_sin_cos(self) -> (Self, Self);
+    /// `(sin x, cos x)` for periodic geometry that an integrator's trial
+    /// stage may take anywhere (a step across a stiff stop before it is
+    /// rejected): [`Real::bounded_sin_cos`], an angle beyond its range
+    /// first reduced by whole turns, `x - 2 pi round(x / 2 pi)`. The
+    /// reduction's rounding (within `pi + 1.5 |x| eps` of zero) moves the
+    /// result only at such angles, which no accepted step reaches; finite
+    /// for `|x| <= 2^61` at `f64` (`2^32` at `f32`), where that stays
+    /// within the range, and NaN for an infinite or NaN `x`. No libm
+    /// trigonometry, and no `fmod`.
+    #[inline]
+    fn periodic_sin_cos(self) -> (Self, Self) {
+        if self.abs() > Self::lit(BOUNDED_TRIG_RANGE as f64) {
+            let turn = Self::two_pi();
+            (self - turn * (self / turn).round()).bounded_sin_cos()
+        } else {
+            self.bounded_sin_cos()
+        }
+    }
     /// `self` limited to `[lo, hi]`, NaN kept: `min(hi, self)`, then
     /// `max(lo, that)`, each written as the one comparison and select that
     /// a single x86 `minsd`/`maxsd` computes (NaN in the second operand
@@ -303,6 +321,53 @@ pub(crate) mod tests {
             any::<f64>(),
             -2.0f64..2.0,
         ]
+    }
+
+    proptest::proptest! {
+        /// `periodic_sin_cos` is the bounded evaluation within its range,
+        /// bit for bit, and beyond it `std`'s `sin_cos` within the error of
+        /// the reduction: `k` turns of `|2 pi - TAU|` (half an ulp of `TAU`
+        /// each), the product `k TAU` and the difference rounded (an ulp
+        /// of `x` each), and the bounded evaluation's own error.
+        #[test]
+        fn periodic_sin_cos_is_sin_cos_at_any_angle(x in -1e9f64..1e9, y in -1e5f32..1e5) {
+            let range = BOUNDED_TRIG_RANGE as f64;
+            if x.abs() <= range {
+                let (a, b) = (x.periodic_sin_cos(), x.bounded_sin_cos());
+                proptest::prop_assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()));
+            }
+            let turns = (x / core::f64::consts::TAU).abs();
+            let (s, c) = x.periodic_sin_cos();
+            let (ws, wc) = x.sin_cos();
+            let bound = turns * 4.5e-16 + 2.0 * f64::EPSILON * x.abs() + 2.3e-16;
+            proptest::prop_assert!((s - ws).abs() <= bound && (c - wc).abs() <= bound, "{x}: {s} {c}");
+            let turns = (y / core::f32::consts::TAU).abs() as f64;
+            let (s, c) = y.periodic_sin_cos();
+            let (ws, wc) = (y as f64).sin_cos();
+            let bound = turns * 2.5e-7 + 2.0 * f32::EPSILON as f64 * y.abs() as f64 + 1e-7;
+            proptest::prop_assert!(
+                (s as f64 - ws).abs() <= bound && (c as f64 - wc).abs() <= bound,
+                "{y}: {s} {c}"
+            );
+        }
+    }
+
+    #[test]
+    fn periodic_sin_cos_is_finite_to_its_reach_and_nan_for_non_finite_angles() {
+        for x in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let (s, c) = x.periodic_sin_cos();
+            assert!(s.is_nan() && c.is_nan());
+            let (s, c) = (x as f32).periodic_sin_cos();
+            assert!(s.is_nan() && c.is_nan());
+        }
+        for x in [2f64.powi(61), -2f64.powi(61), 3.1e18, 1e15] {
+            let (s, c) = x.periodic_sin_cos();
+            assert!(s.is_finite() && c.is_finite(), "{x}");
+        }
+        for x in [2f32.powi(32), -2f32.powi(32), 5.6e9, 1e7] {
+            let (s, c) = x.periodic_sin_cos();
+            assert!(s.is_finite() && c.is_finite(), "{x}");
+        }
     }
 
     proptest::proptest! {

@@ -74,8 +74,13 @@ impl<T: Real> CylinderGeometry<T> {
 
     /// Pin-to-pin length of the cylinder (m) at joint angle `angle` (rad).
     pub fn actuator_length(&self, angle: T) -> T {
+        self.length_at(self.beta(angle).periodic_sin_cos().1)
+    }
+
+    /// The length by the law of cosines, from `cos(beta)`.
+    fn length_at(&self, cos_beta: T) -> T {
         let (d, r) = (self.base_distance, self.rod_distance);
-        (d * d + r * r - T::lit(2.0) * d * r * self.beta(angle).cos())
+        (d * d + r * r - T::lit(2.0) * d * r * cos_beta)
             .max(T::zero())
             .sqrt()
     }
@@ -84,9 +89,10 @@ impl<T: Real> CylinderGeometry<T> {
     /// the driven link (by the law of sines, `d sin(beta) / |AB|`; 0 if the pins
     /// coincide).
     pub fn sin_angle_of_action(&self, angle: T) -> T {
-        let len = self.actuator_length(angle);
+        let (sin_beta, cos_beta) = self.beta(angle).periodic_sin_cos();
+        let len = self.length_at(cos_beta);
         if len > T::zero() {
-            self.base_distance * self.beta(angle).sin() / len
+            self.base_distance * sin_beta / len
         } else {
             T::zero()
         }

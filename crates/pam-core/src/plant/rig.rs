@@ -144,13 +144,12 @@ pub struct MuscleAttachment<T> {
 }
 
 impl<T: Real> MuscleAttachment<T> {
-    /// Distance `L` (m) between the muscle's ends at `angle` and its slope
-    /// `dL/dtheta` (m/rad). The lever end is `P = a e1 + b e2` with
+    /// Distance `L` (m) between the muscle's ends at the angle whose sine
+    /// and cosine are `(s, c)`, and its slope `dL/dtheta` (m/rad). The lever end is `P = a e1 + b e2` with
     /// `e1 = (sin, cos)`, `e2 = (-cos, sin)`, so `dP/dtheta = b e1 - a e2`
     /// and `dL/dtheta = -(A - P) . dP/dtheta / L`.
     #[inline]
-    fn span(&self, angle: T) -> (T, T) {
-        let (s, c) = (angle.sin(), angle.cos());
+    fn span(&self, (s, c): (T, T)) -> (T, T) {
         let [a, b] = self.lever_point;
         let [ax, ay] = self.anchor;
         let (dx, dy) = (ax - (a * s - b * c), ay - (a * c + b * s));
@@ -228,10 +227,12 @@ impl<T: Real> LeverGeometry<T> {
         self.rest_length
     }
 
+    /// Both muscles' spans at `angle`, from one sine and cosine.
     fn spans(&self, angle: T) -> MusclePair<(T, T)> {
+        let trig = angle.periodic_sin_cos();
         MusclePair {
-            up: self.up.span(angle),
-            down: self.down.span(angle),
+            up: self.up.span(trig),
+            down: self.down.span(trig),
         }
     }
 }
@@ -668,17 +669,10 @@ impl<T: Real, M: MuscleModel<T>, G: JointGeometry<T>> Plant<T> for Rig<T, M, G> 
         let muscles = self
             .joint
             .rates(angle, velocity, [x[2], x[3], x[4], x[5]], *valve_volts);
-        // An error-controlled step's trial stages can reach any angle (a step
-        // across a stiff stop before it is rejected): beyond the bounded
-        // range libm's sin/cos keeps the derivative finite, so the simulator
-        // rejects the trial instead of reading NaN as divergence.
-        let (s, co) = angle.bounded_sin_cos();
-        let trig = if s.is_nan() {
-            nalgebra::ComplexField::sin_cos(angle)
-        } else {
-            (s, co)
-        };
-        let accel = (gravity_torque_of(self.gravity, trig) + muscles.torque
+        // An error-controlled step's trial stages can reach any angle:
+        // finite there, so that the simulator rejects the trial instead of
+        // reading NaN as divergence.
+        let accel = (gravity_torque_of(self.gravity, angle.periodic_sin_cos()) + muscles.torque
             - c.arm.friction * velocity
             + c.stops.torque(angle, velocity))
             / self.inertia;
