@@ -55,13 +55,16 @@ pub trait Real: RealField + Copy + Finite {
     /// for `|x| <= 2^61` at `f64` (`2^32` at `f32`), where that stays
     /// within the range, and NaN for an infinite or NaN `x`. No libm
     /// trigonometry, and no `fmod`.
-    #[inline]
+    /// Always inlined, the reduction out of line: a plant's derivative
+    /// calls it in every evaluation, and in range it costs the bounded
+    /// evaluation and one test.
+    #[inline(always)]
     fn periodic_sin_cos(self) -> (Self, Self) {
-        if self.abs() > Self::lit(BOUNDED_TRIG_RANGE as f64) {
-            let turn = Self::two_pi();
-            (self - turn * (self / turn).round()).bounded_sin_cos()
+        let (s, c) = self.bounded_sin_cos();
+        if s.is_nan() {
+            reduced_sin_cos(self)
         } else {
-            self.bounded_sin_cos()
+            (s, c)
         }
     }
     /// `self` limited to `[lo, hi]`, NaN kept: `min(hi, self)`, then
@@ -87,6 +90,16 @@ pub trait Real: RealField + Copy + Finite {
 /// angle, and small enough that their two-constant reductions stay exact
 /// (`|k| <= 652` quarter turns; the functions' docs).
 pub const BOUNDED_TRIG_RANGE: f32 = 1024.0;
+
+/// [`Real::periodic_sin_cos`] beyond the bounded range: `x` less its whole
+/// turns, then the bounded evaluation (NaN again for an infinite or NaN
+/// `x`).
+#[cold]
+#[inline(never)]
+fn reduced_sin_cos<T: Real>(x: T) -> (T, T) {
+    let turn = T::two_pi();
+    (x - turn * (x / turn).round()).bounded_sin_cos()
+}
 
 /// `(sin x, cos x)` from `(sin r, cos r)` of the reduced argument `r = x -
 /// k pi/2`: the quadrant `k mod 4` picks and signs them.
