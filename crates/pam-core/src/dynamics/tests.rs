@@ -318,7 +318,22 @@ fn check_task_space<const N: usize>(v: &[f64]) -> Result<(), TestCaseError> {
     ) {
         (Ok(mx), Ok(gx)) => {
             // J^T M_x J = M and J^T g_x = g.
-            prop_assert!((j.transpose() * mx * j - m).norm() <= 1e-6 * m.norm());
+            // M_x = J^-T M J^-1 goes through J^-1 twice: the identity
+            // holds to about cond(J)^2 eps (the kernel refuses cond(J)
+            // above 1 / (64 eps)), as a fixed 1e-6 did not for a J with
+            // cond 4e5.
+            let inv = j.try_inverse().unwrap();
+            let n1 = |a: &SMatrix<f64, N, N>| {
+                a.column_iter()
+                    .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+                    .fold(0.0, f64::max)
+            };
+            let cond = n1(&j) * n1(&inv);
+            let err = (j.transpose() * mx * j - m).norm() / m.norm();
+            prop_assert!(
+                err <= 1e-9 + 4.0 * cond * cond * f64::EPSILON,
+                "{err:e} at cond {cond:e}"
+            );
             prop_assert!((j.transpose() * gx - g).norm() <= 1e-6 * (1.0 + g.norm()));
         }
         (Err(a), Err(b)) => {
