@@ -8,7 +8,7 @@ TEST_DEPS := $(VENV)/.test-deps-installed
 BUILT := $(VENV)/.pam-built
 RUST_SOURCES := $(shell find crates -name '*.rs' -o -name Cargo.toml) Cargo.toml pyproject.toml
 
-.PHONY: demo test setup build rust-test firmware-test py-test stubtest bench bench-dynamics instructions lint clean
+.PHONY: demo test setup build rust-test bench-smoke firmware-test py-test stubtest bench bench-dynamics instructions lint clean
 
 setup: $(DEPS)
 
@@ -37,11 +37,16 @@ $(BUILT): $(DEPS) $(RUST_SOURCES)
 demo: build
 	$(PY) -m pam fig8 --out out/fig8.png
 
-## Cargo tests, the firmware proof, pytest and the stub check.
-test: build rust-test firmware-test py-test stubtest
+## Cargo tests, every bench once, the firmware proof, pytest and the stub check.
+test: build rust-test bench-smoke firmware-test py-test stubtest
 
 rust-test:
 	cargo test -p pam-core --release
+
+# Every criterion bench once (`--test`): its set-up and its checks run, so
+# `cargo bench` cannot rot between measurements; no timing.
+bench-smoke:
+	cargo bench -q -p pam-core -- --test
 
 firmware-test:
 	bash firmware/run.sh

@@ -38,6 +38,9 @@ use pam_core::Real;
 
 type Group<'a> = BenchmarkGroup<'a, WallTime>;
 
+/// Benchmarked samples below which the share of redesigns is not judged.
+const MIN_STEPS_TO_JUDGE: u64 = 100;
+
 include!("seed002_runs.rs");
 
 fn adaptive_sample(c: &mut Criterion) {
@@ -63,6 +66,13 @@ fn adaptive_sample(c: &mut Criterion) {
             100.0 * share,
             n.refused
         );
+        // `--test` (and `cargo test --benches`) runs a routine once: the
+        // first samples after the preset prime the estimator and do not
+        // redesign, so a share is only judged over a real run.
+        if n.steps < MIN_STEPS_TO_JUDGE {
+            println!("{name}: fewer than {MIN_STEPS_TO_JUDGE} steps, the share is not checked");
+            return;
+        }
         assert!(
             share > 0.95,
             "{name}: only {share} of the samples redesigned"
