@@ -55,6 +55,7 @@ pub trait Real: RealField + Copy + Finite {
     /// for `|x| <= 2^61` at `f64` (`2^32` at `f32`), where that stays
     /// within the range, and NaN for an infinite or NaN `x`. No libm
     /// trigonometry, and no `fmod`.
+    ///
     /// Always inlined, the reduction out of line: a plant's derivative
     /// calls it in every evaluation, and in range it costs the bounded
     /// evaluation and one test.
@@ -343,7 +344,10 @@ pub(crate) mod tests {
         /// each), the product `k TAU` and the difference rounded (an ulp
         /// of `x` each), and the bounded evaluation's own error.
         #[test]
-        fn periodic_sin_cos_is_sin_cos_at_any_angle(x in -1e9f64..1e9, y in -1e5f32..1e5) {
+        fn periodic_sin_cos_is_sin_cos_at_any_angle(
+            x in proptest::prop_oneof![-1100.0f64..1100.0, -1e9f64..1e9],
+            y in proptest::prop_oneof![-1100.0f32..1100.0, -1e5f32..1e5],
+        ) {
             let range = BOUNDED_TRIG_RANGE as f64;
             if x.abs() <= range {
                 let (a, b) = (x.periodic_sin_cos(), x.bounded_sin_cos());
@@ -354,6 +358,10 @@ pub(crate) mod tests {
             let (ws, wc) = x.sin_cos();
             let bound = turns * 4.5e-16 + 2.0 * f64::EPSILON * x.abs() + 2.3e-16;
             proptest::prop_assert!((s - ws).abs() <= bound && (c - wc).abs() <= bound, "{x}: {s} {c}");
+            if y.abs() <= BOUNDED_TRIG_RANGE {
+                let (a, b) = (y.periodic_sin_cos(), y.bounded_sin_cos());
+                proptest::prop_assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()));
+            }
             let turns = (y / core::f32::consts::TAU).abs() as f64;
             let (s, c) = y.periodic_sin_cos();
             let (ws, wc) = (y as f64).sin_cos();
