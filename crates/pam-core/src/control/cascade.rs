@@ -158,9 +158,7 @@ impl<T: Real> PressureLoops<T> {
     pub fn holds_pressure(&self) -> bool {
         self.safe_state == SafeState::HoldPressure
     }
-}
 
-impl<T: Real> PressureLoops<T> {
     /// The PIs' update when an input is not finite: each PI holds on its
     /// own non-finite input, and the hold keeps finite references only.
     /// Out of line: no tick of a healthy loop comes here.

@@ -30,8 +30,7 @@ use crate::plant::stops::LimitStops;
 use crate::presets::seed000::SEED000_ELEMENTS;
 use crate::real::Real;
 use crate::sim::integrate::{sign_change_within, Plant};
-use crate::sim::simulator::Simulated;
-use crate::sim::simulator::EVENT_MARGIN;
+use crate::sim::simulator::{Simulated, EVENT_MARGIN};
 use crate::sim::trace::{Row, Signal};
 use nalgebra::SVector;
 
@@ -145,9 +144,10 @@ pub struct MuscleAttachment<T> {
 
 impl<T: Real> MuscleAttachment<T> {
     /// Distance `L` (m) between the muscle's ends at the angle whose sine
-    /// and cosine are `(s, c)`, and its slope `dL/dtheta` (m/rad). The lever end is `P = a e1 + b e2` with
-    /// `e1 = (sin, cos)`, `e2 = (-cos, sin)`, so `dP/dtheta = b e1 - a e2`
-    /// and `dL/dtheta = -(A - P) . dP/dtheta / L`.
+    /// and cosine are `(s, c)`, and its slope `dL/dtheta` (m/rad). The
+    /// lever end is `P = a e1 + b e2` with `e1 = (sin, cos)`, `e2 = (-cos,
+    /// sin)`, so `dP/dtheta = b e1 - a e2` and `dL/dtheta = -(A - P) .
+    /// dP/dtheta / L`.
     #[inline]
     fn span(&self, (s, c): (T, T)) -> (T, T) {
         let [a, b] = self.lever_point;
@@ -382,8 +382,7 @@ impl<T: Real> ArmConfig<T> {
     /// with `L sin(theta - beta) = x sin(theta) - y cos(theta)`, summed as
     /// `G_s sin(theta) - G_c cos(theta)` ([`ArmConfig::gravity_gains`]). The
     /// muscles must supply this much lifting torque to hold the arm still.
-    // always: LLVM kept it out of the hybrid tick (+28 instructions a tick)
-    #[inline(always)]
+    #[inline]
     pub fn gravity_torque(&self, angle: T) -> T {
         gravity_torque_of(self.gravity_gains(), angle.bounded_sin_cos())
     }
@@ -818,8 +817,9 @@ mod tests {
     }
 
     /// Beyond [`crate::real::BOUNDED_TRIG_RANGE`], where the loops' sin/cos
-    /// is NaN, a trial stage still gets a finite derivative, with libm's
-    /// gravity torque.
+    /// is NaN, a trial stage still gets a finite derivative: the rig's
+    /// gravity torque reduces the angle by whole turns first
+    /// ([`Real::periodic_sin_cos`]).
     #[test]
     fn derivatives_are_finite_beyond_the_bounded_trig_range() {
         let rig = Seed000Rig::new(RigConfig::seed000(3.0).unwrap()).unwrap();
